@@ -513,25 +513,8 @@ fn continuation(crit: Smooth, sc: &mut Scratch, a0: &[f64]) -> bool {
 mod tests {
     use super::*;
     use crate::recruit::blocks::split_blocks;
-    use crate::recruit::synthetic::{GaitOptions, Rng, gait_like};
-    use crate::recruit::{Criterion, RecruitSettings, Recruiter, Unknown};
-    use nalgebra::{DMatrix, DVector};
-
-    fn random_coupled(rng: &mut Rng, m: usize, n: usize) -> (RecruitProblem, Frame) {
-        let unknowns: Vec<Unknown> = (0..n)
-            .map(|i| Unknown::muscle(format!("m{i}"), rng.uniform(300.0, 3000.0)))
-            .collect();
-        let c = DMatrix::from_fn(m, n, |_, _| rng.uniform(-0.05, 0.05));
-        let x0 = DVector::from_iterator(
-            n,
-            unknowns.iter().map(|u| u.strength * rng.uniform(0.0, 0.3)),
-        );
-        let tau = &c * x0;
-        let f = Frame { time: 0.0, c, tau };
-        let names = (0..m).map(|i| format!("q{i}")).collect();
-        let p = RecruitProblem::from_frames(names, unknowns, std::slice::from_ref(&f)).unwrap();
-        (p, f)
-    }
+    use crate::recruit::synthetic::{GaitOptions, Rng, gait_like, random_coupled};
+    use crate::recruit::{Criterion, RecruitSettings, Recruiter};
 
     #[test]
     fn high_power_polish_converges_from_perturbed_starts() {

@@ -186,3 +186,23 @@ pub fn gait_like(opt: &GaitOptions) -> (RecruitProblem, Vec<Frame>) {
         .expect("synthetic problem is valid by construction");
     (problem, frames)
 }
+
+/// One frame of `m` coordinates and `n` muscles with a dense random moment-arm matrix
+/// (|C| ≤ 0.05 m), strengths 300–3000 N and τ = C·f0 for f0 within 30 % of strength, so the
+/// frame is feasible with slack: the coupled case of the recruitment tests.
+pub fn random_coupled(rng: &mut Rng, m: usize, n: usize) -> (RecruitProblem, Frame) {
+    let unknowns: Vec<Unknown> = (0..n)
+        .map(|i| Unknown::muscle(format!("m{i}"), rng.uniform(300.0, 3000.0)))
+        .collect();
+    let c = DMatrix::from_fn(m, n, |_, _| rng.uniform(-0.05, 0.05));
+    let x0 = DVector::from_iterator(
+        n,
+        unknowns.iter().map(|u| u.strength * rng.uniform(0.0, 0.3)),
+    );
+    let tau = &c * x0;
+    let f = Frame { time: 0.0, c, tau };
+    let names = (0..m).map(|i| format!("q{i}")).collect();
+    let p = RecruitProblem::from_frames(names, unknowns, std::slice::from_ref(&f))
+        .expect("synthetic problem is valid by construction");
+    (p, f)
+}

@@ -1,7 +1,7 @@
 //! Min/max strict vs the one-shot LP, polynomial → min/max as p grows, and separability.
 
 use nalgebra::{DMatrix, DVector};
-use recruit::recruit::synthetic::Rng;
+use recruit::recruit::synthetic::{Rng, random_coupled};
 use recruit::recruit::{
     Criterion, Frame, FrameSolution, RecruitProblem, RecruitSettings, Recruiter, Unknown,
 };
@@ -93,22 +93,6 @@ fn random_one_coordinate(rng: &mut Rng, n: usize) -> (RecruitProblem, Frame) {
     };
     let p =
         RecruitProblem::from_frames(vec!["q".into()], unknowns, std::slice::from_ref(&f)).unwrap();
-    (p, f)
-}
-
-fn random_coupled(rng: &mut Rng, m: usize, n: usize) -> (RecruitProblem, Frame) {
-    let unknowns: Vec<Unknown> = (0..n)
-        .map(|i| Unknown::muscle(format!("m{i}"), rng.uniform(300.0, 3000.0)))
-        .collect();
-    let c = DMatrix::from_fn(m, n, |_, _| rng.uniform(-0.05, 0.05));
-    let x0 = DVector::from_iterator(
-        n,
-        unknowns.iter().map(|u| u.strength * rng.uniform(0.0, 0.3)),
-    );
-    let tau = &c * x0;
-    let f = Frame { time: 0.0, c, tau };
-    let names = (0..m).map(|i| format!("q{i}")).collect();
-    let p = RecruitProblem::from_frames(names, unknowns, std::slice::from_ref(&f)).unwrap();
     (p, f)
 }
 
