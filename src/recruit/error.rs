@@ -70,7 +70,7 @@ pub enum RecruitError {
         frame: usize,
         /// Frame time.
         time: f64,
-        /// Which value (e.g. `tau[3]` or `C[2, 7]`).
+        /// Which value, by coordinate and muscle name, and what to check.
         what: String,
     },
     /// A frame has a nonzero C entry outside the structural pattern fixed for the trial.

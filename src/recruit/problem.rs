@@ -255,7 +255,10 @@ impl RecruitProblem {
         }
         for c in 0..m {
             if !f.tau[c].is_finite() {
-                return Err(nf(format!("tau[{c}]")));
+                return Err(nf(format!(
+                    "generalized force of coordinate '{}' ({}): check the motion and loads at this time",
+                    self.coordinate_names[c], f.tau[c]
+                )));
             }
         }
         for j in 0..n {
@@ -263,7 +266,11 @@ impl RecruitProblem {
             for c in 0..m {
                 let v = f.c[(c, j)];
                 if !v.is_finite() {
-                    return Err(nf(format!("C[{c}, {j}]")));
+                    return Err(nf(format!(
+                        "moment arm × strength of '{}' about coordinate '{}' ({v}): check its path \
+                         points and strength in the model",
+                        self.unknowns[j].name, self.coordinate_names[c]
+                    )));
                 }
                 if v != 0.0 && !self.excluded[c] && col.binary_search(&c).is_err() {
                     return Err(RecruitError::OutsidePattern {

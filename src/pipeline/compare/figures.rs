@@ -17,7 +17,13 @@ impl Comparison {
             .setups
             .iter()
             .all(|cs| cs.phase == self.setups[0].phase);
-        let x_label = |phase: &str| format!("% of {phase}");
+        // Panels are narrow: the axis says "% of right swing", the figure title carries the
+        // phase's definition ("toe-off → heel strike").
+        let x_label = |phase: &str| format!("% of {}", phase.split(" (").next().unwrap_or(phase));
+        let phase_note = |phase: &str| match phase.split_once(" (") {
+            Some((name, def)) => format!("; {name}: {}", def.trim_end_matches(')')),
+            None => String::new(),
+        };
         let muscles = self.muscles();
         let force_series = |r: &CompareRun, m: &str, label: String, rgb| -> Option<Series> {
             let res = r.result.as_ref()?;
@@ -72,7 +78,14 @@ impl Comparison {
                 out.push((
                     format!("forces_by_setup_{}", file_stem(&crit)),
                     Figure::new(
-                        format!("Muscle forces by setup, criterion {crit}"),
+                        format!(
+                            "Muscle forces by setup, criterion {crit}{}",
+                            if same_phase {
+                                phase_note(&self.setups[0].phase)
+                            } else {
+                                String::new()
+                            }
+                        ),
                         rows,
                         cols,
                         panels,
@@ -119,7 +132,11 @@ impl Comparison {
                 out.push((
                     format!("forces_{}", file_stem(&cs.name)),
                     Figure::new(
-                        format!("{}: muscle forces by criterion", cs.name),
+                        format!(
+                            "{}: muscle forces by criterion{}",
+                            cs.name,
+                            phase_note(&cs.phase)
+                        ),
                         rows,
                         cols,
                         panels,
@@ -216,8 +233,9 @@ impl Comparison {
                 format!("emg_{}", file_stem(&cs.name)),
                 Figure::new(
                     format!(
-                        "{}: activity against normative EMG timing (bars below the curves)",
-                        cs.name
+                        "{}: activity against normative EMG timing (bars below the curves){}",
+                        cs.name,
+                        phase_note(&cs.phase)
                     ),
                     rows,
                     cols,

@@ -192,13 +192,13 @@ impl SweepResult {
             "replay_error_samples".into(),
             Figure::new(
                 format!(
-                    "{}: largest error over the window vs force samples (rtol {rtol:e}, open loop; 30° = diverged)",
+                    "{}: largest error over the window vs force samples",
                     self.setup_name
                 ),
                 1,
                 1,
                 vec![Panel {
-                    title: String::new(),
+                    title: format!("rtol {rtol:e}, open loop; 30° = diverged"),
                     x_label: "force samples N".into(),
                     y_label: "max |error| (°)".into(),
                     series,

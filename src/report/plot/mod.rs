@@ -430,10 +430,11 @@ fn draw_panel<DB: DrawingBackend>(
     let (w, _h) = area.dim_in_pixel();
     let (title, title_size) = fit_shrink(area, &panel.title, f.title, w.saturating_sub(20));
     let title_style = TextStyle::from((FONT, title_size).into_font()).color(&BLACK);
-    let axis_style = TextStyle::from((FONT, f.axis).into_font());
-    let x_label = fit(area, &panel.x_label, &axis_style, w.saturating_sub(100));
+    // Axis labels shrink (to 70 %) before they are shortened; both axes share one size.
     let (_, ph) = area.dim_in_pixel();
-    let y_label = fit(area, &panel.y_label, &axis_style, ph.saturating_sub(90));
+    let (x_label, x_size) = fit_shrink(area, &panel.x_label, f.axis, w.saturating_sub(100));
+    let (y_label, y_size) = fit_shrink(area, &panel.y_label, f.axis, ph.saturating_sub(90));
+    let axis_style = TextStyle::from((FONT, x_size.min(y_size)).into_font());
 
     let mut chart = ChartBuilder::on(area)
         .caption(&title, title_style)

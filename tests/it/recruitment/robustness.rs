@@ -256,7 +256,20 @@ fn errors_name_what_is_wrong() {
     bad.tau[1] = f64::NAN;
     let e = rec.solve_frame(&mut ws, 7, &bad).unwrap_err();
     assert!(
-        matches!(&e, RecruitError::NonFinite { frame: 7, what, .. } if what == "tau[1]"),
+        matches!(&e, RecruitError::NonFinite { frame: 7, what, .. }
+            if what.contains(&format!("coordinate '{}'", names[1])) && what.contains("NaN")),
+        "{e}"
+    );
+    let mut bad_c = f.clone();
+    let (c, j) = (0..bad_c.c.nrows())
+        .flat_map(|c| (0..bad_c.c.ncols()).map(move |j| (c, j)))
+        .find(|&(c, j)| f.c[(c, j)] != 0.0)
+        .unwrap();
+    bad_c.c[(c, j)] = f64::INFINITY;
+    let e = rec.solve_frame(&mut ws, 3, &bad_c).unwrap_err();
+    assert!(
+        matches!(&e, RecruitError::NonFinite { frame: 3, what, .. }
+            if what.contains(&format!("'{}' about coordinate '{}'", unknowns[j].name, names[c]))),
         "{e}"
     );
     // A negative moment the muscles cannot produce: infeasible even without the upper bound.
