@@ -88,10 +88,14 @@ fn initial_state_is_consistent() {
     assert!(d[1].abs() < 1e-12 && d[2].abs() < 1e-12 && d[3].abs() < 1e-12);
 }
 
-#[test]
-fn rigid_tendon_matches_a_stiffened_compliant_tendon() {
-    let p = mtu("rigid", 0.15);
-    let (times, length, speed, neural) = trial(0.3, 241);
+/// Largest |rigid − stiffened compliant| tendon force (in F0) over the gait-like trial, for a
+/// tendon of `l0t` (m) at F0 stiffened `stiffening` times.
+fn rigid_minus_stiffened(l0t: f64, stiffening: f64) -> f64 {
+    let p = MtuParameters {
+        tendon_length_at_f0: l0t,
+        ..mtu("rigid", 0.15)
+    };
+    let (times, length, speed, neural) = trial(p.optimal_fiber_length + l0t, 241);
     let input = MtuInput {
         times: &times,
         length: &length,
@@ -109,26 +113,62 @@ fn rigid_tendon_matches_a_stiffened_compliant_tendon() {
     )
     .unwrap()
     .with_series_elastic(SeriesElastic {
-        stiffening: 100.0,
+        stiffening,
         ..SeriesElastic::default()
     });
-    let a = tendon_force(&rigid, &input, &tight()).unwrap();
-    let b = tendon_force(&stiff, &input, &tight()).unwrap();
-    let f0 = p.max_isometric_force;
-    let worst = |b: &MtuResponse| {
-        a.tendon_force
-            .iter()
-            .zip(&b.tendon_force)
-            .map(|(x, y)| (x - y).abs() / f0)
-            .fold(0.0, f64::max)
+    // rtol 1e-8 resolves differences of 1e-5 F0; 1e-10 makes the ×1000 tendon take 200 000 steps.
+    let settings = SimulationSettings {
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..SimulationSettings::default()
     };
-    let w100 = worst(&b);
-    eprintln!("rigid vs ×100 stiffened tendon (L0T = 2 L0): {w100:.2e} F0");
-    // The issue asks for 1e-3 F0. Measured: 2.3e-3 F0 for this geometry (L0T = 2 L0): the
-    // ×100 tendon still stretches up to 0.036 % of L0T = 7e-4 L0 between slack and F0, and
-    // that fibre-length difference times the FL slope is the residual. Not met; see README.
-    assert!(w100 < 3e-3, "×100: {w100} F0");
-    // and the seed's own (compliant) tendon is really different
+    let a = tendon_force(&rigid, &input, &settings).unwrap();
+    let b = tendon_force(&stiff, &input, &settings).unwrap();
+    a.tendon_force
+        .iter()
+        .zip(&b.tendon_force)
+        .map(|(x, y)| (x - y).abs() / p.max_isometric_force)
+        .fold(0.0, f64::max)
+}
+
+/// The issue asks for 1e-3 F0 at ×100 stiffening. The residual is the tendon's own stretch,
+/// not numerics: the ×100 tendon still changes length by `L0T·ΔF/k` as the force changes, so
+/// its fibre is up to 1e-4 L0 longer than the rigid one's and, above all, moves at a speed that
+/// differs by `L0T·(dF/dt)/k`, which the steep force–velocity curve near V = 0 turns into force.
+/// Both scale with L0T: 2.3e-3 F0 for the fixture's L0T = 2 L0, 9.2e-4 F0 for L0T = L0/2, so
+/// the 1e-3 holds at ×100 for tendons shorter than about L0 only. (A ×1000 tendon is no cleaner
+/// reference: its stiff mode chatters at the force–velocity kink at V = 0 and leaves 1.1e-3 F0
+/// at rtol 1e-8, while rtol 1e-10 exceeds 200 000 steps.)
+#[test]
+fn rigid_tendon_is_the_limit_of_a_stiffened_compliant_tendon() {
+    let l0 = mtu("rigid", 0.15).optimal_fiber_length;
+    let long = rigid_minus_stiffened(2.0 * l0, 100.0);
+    let short = rigid_minus_stiffened(0.5 * l0, 100.0);
+    eprintln!(
+        "rigid vs ×100 stiffened tendon: L0T = 2 L0 {long:.2e} F0, L0T = L0/2 {short:.2e} F0"
+    );
+    assert!(short < 1e-3, "L0T = L0/2: {short} F0");
+    assert!(long < 3e-3, "L0T = 2 L0: {long} F0");
+    // the difference is the tendon's stretch: it shrinks with the tendon
+    assert!(short / long < 0.5, "{short} vs {long}");
+}
+
+#[test]
+fn rigid_and_seed_tendons_differ() {
+    let p = mtu("rigid", 0.15);
+    let (times, length, speed, neural) = trial(0.3, 241);
+    let input = MtuInput {
+        times: &times,
+        length: &length,
+        speed: &speed,
+        neural: &neural,
+    };
+    let options = ActivationOptions::default();
+    let rigid =
+        VirtualMuscle::new(p.clone(), Composition::default(), options, Tendon::Rigid).unwrap();
+    let a = tendon_force(&rigid, &input, &tight()).unwrap();
+    let f0 = p.max_isometric_force;
+    // the seed's own (compliant) tendon is really different
     let c = VirtualMuscle::new(p, Composition::default(), options, Tendon::Compliant).unwrap();
     let c = tendon_force(&c, &input, &SimulationSettings::default()).unwrap();
     let diff = a
