@@ -65,6 +65,19 @@ impl ModelBuilder {
                     message: format!("mass {} kg must be finite and non-negative", b.mass),
                 });
             }
+            // Derived values (parts combined, mirrored, scaled) overflow where the inputs did
+            // not: a huge part mass makes com = Σ m c / Σ m = inf/inf.
+            if b.com.iter().chain(b.inertia.iter()).any(|v| !v.is_finite()) {
+                return Err(ModelError::InvalidValue {
+                    context: format!("body '{}'", b.name),
+                    message: format!(
+                        "centre of mass {:?} m or inertia {:?} kg·m² is not finite (a mass or \
+                         length too large for double precision?)",
+                        b.com.as_slice(),
+                        b.inertia.as_slice()
+                    ),
+                });
+            }
         }
         let body_known = || {
             std::iter::once("ground")
@@ -245,6 +258,17 @@ impl ModelBuilder {
             path.iter()
                 .map(|p| {
                     let ctx = format!("{context}, path point '{}'", p.name);
+                    // Derived locations (lumped, mirrored, scaled) can overflow.
+                    if p.location.iter().any(|v| !v.is_finite()) {
+                        return Err(ModelError::InvalidValue {
+                            context: ctx,
+                            message: format!(
+                                "location {:?} m is not finite (a length too large for double \
+                                 precision?)",
+                                p.location.as_slice()
+                            ),
+                        });
+                    }
                     Ok(PathPoint {
                         name: p.name.clone(),
                         body: body_lookup(&p.body, &ctx)?,

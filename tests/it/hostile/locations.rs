@@ -193,3 +193,26 @@ fn winter_table_cells_are_validated_where_they_enter() {
         );
     }
 }
+
+/// Found by the long fuzz run (`fuzz_model_toml_long`: "Ok value with NaN in field 'com'", and
+/// after that fix "… in field 'location'"): a part's centre of mass of 1e308 m is finite, but the
+/// parts' combined centre Σ m c / Σ m overflows. Derived body values and path-point locations
+/// are checked where they enter the model builder.
+#[test]
+fn a_part_mass_that_overflows_the_combined_body_is_refused() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/data/models/seed.toml")).unwrap();
+    let huge = text.replacen(
+        "com = [-0.0323916, 0.34551, 0.0]",
+        "com = [-0.0323916, 1e308, 0.0]",
+        1,
+    );
+    assert_ne!(huge, text, "the torso part's com is in the seed model");
+    let e = recruit::io::model_toml::parse_model_toml(&huge, "seed-huge.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("seed-huge.toml") && e.contains("body 'hat'") && e.contains("not finite"),
+        "{e}"
+    );
+}
