@@ -9,6 +9,16 @@
 //! With several wraps this is repeated (at most 8 passes) until the length changes by less than
 //! 0.5 mm, and if on the first pass the first wrap does not wrap while the second has an end
 //! point inside its surface, the first two are swapped. Surfaces: `cylinder.rs`, `sphere.rs`.
+//!
+//! **Stale tangent points (OpenSim 4.6 behaviour, reproduced).** OpenSim caches a point's
+//! ground position (`Point::getLocationInGround`) once per state, the first time it is asked,
+//! and setting a tangent point's new location on a later pass does not invalidate that cache. So
+//! with several wraps, the straight-line lengths (the path length after each pass, the final
+//! length and the "least lengthening" comparison) use each tangent point's position from the
+//! first time it was part of a measured path, while the surface arcs and the wrapping of the
+//! next segment use the current ones. recruit does the same ([`WrappedPath::length`]); with one
+//! wrap per path there is one pass and nothing is stale. `nodes[k].position` is the current
+//! (geometric) position, used for the forces along the path.
 
 mod cylinder;
 mod geometry;
@@ -92,6 +102,9 @@ pub struct WrappedPath {
     pub arcs: Vec<f64>,
     status: Vec<WrapStatus>,
     order: Vec<usize>,
+    /// Per path wrap, the ground positions of its two tangent points as first measured in
+    /// this evaluation (OpenSim's stale position cache, see the module docs).
+    frozen: Vec<[Option<Vec3>; 2]>,
 }
 
 impl WrappedPath {
@@ -102,14 +115,28 @@ impl WrappedPath {
             arcs: Vec::with_capacity(wraps),
             status: Vec::with_capacity(wraps),
             order: Vec::with_capacity(wraps),
+            frozen: Vec::with_capacity(wraps),
         }
     }
 
-    /// Length of the path in its current state, m.
-    pub fn length(&self) -> f64 {
+    /// Ground position of node `k` as OpenSim measures it: a path point's own position, a
+    /// tangent point's position from the first time it was measured in this evaluation.
+    fn measured(&mut self, k: usize) -> Vec3 {
+        let node = self.nodes[k];
+        match node.kind {
+            NodeKind::Tangent { wrap, second } => {
+                *self.frozen[wrap][usize::from(second)].get_or_insert(node.position)
+            }
+            NodeKind::Point { .. } => node.position,
+        }
+    }
+
+    /// Length of the path in its current state as OpenSim 4.6 computes it (straight parts
+    /// between measured positions, see the module docs, plus the surface arcs), m.
+    pub fn length(&mut self) -> f64 {
         let mut length = 0.0;
-        for w in self.nodes.windows(2) {
-            length += match (w[0].kind, w[1].kind) {
+        for k in 0..self.nodes.len().saturating_sub(1) {
+            length += match (self.nodes[k].kind, self.nodes[k + 1].kind) {
                 (
                     NodeKind::Tangent { wrap: a, .. },
                     NodeKind::Tangent {
@@ -117,7 +144,7 @@ impl WrappedPath {
                         second: true,
                     },
                 ) if a == b => self.arcs[b],
-                _ => (w[1].position - w[0].position).norm(),
+                _ => (self.measured(k + 1) - self.measured(k)).norm(),
             };
         }
         length
@@ -175,6 +202,8 @@ pub fn wrapped_path(
     let n = wraps.len();
     out.arcs.clear();
     out.arcs.resize(n, 0.0);
+    out.frozen.clear();
+    out.frozen.resize(n, [None, None]);
     if n == 0 {
         return out.length();
     }
@@ -232,8 +261,9 @@ pub fn wrapped_path(
                     (WrapStatus::Wrapped, Some(r)) => {
                         let g1 = surface_to_ground(ws, object, &r.r1);
                         let g2 = surface_to_ground(ws, object, &r.r2);
+                        let (m1, m2) = (out.measured(k), out.measured(k + 1));
                         let change =
-                            (g1 - x1).norm() + r.length + (x2 - g2).norm() - (x2 - x1).norm();
+                            (g1 - m1).norm() + r.length + (m2 - g2).norm() - (m2 - m1).norm();
                         if change < least {
                             least = change;
                             best = Some((k + 1, r));
