@@ -16,6 +16,13 @@
 //! With coordinate couplers, [`muscle_geometry`] reports moment arms about the independent
 //! coordinates: `r_i + f'(q_i) r_d` in the independent coordinate's row and 0 in the dependent
 //! one's (the patella's motion is part of the knee's moment arm).
+//!
+//! A coordinate that moves every body of a path (its points' and its wrap surfaces') moves the
+//! whole path rigidly, so the length does not depend on it: [`muscle_geometry`] reports an
+//! exact 0 there (unless a moving or conditional point depends on that coordinate), where the
+//! formula would leave rounding (~1e-17 m) and the differences ~1e-10 m. Exact zeros keep the
+//! structure of `C` sparse, so recruitment splits a full-body model into its legs (a muscle
+//! from the pelvis to the femur does not act on the pelvis coordinates).
 
 use crate::dynamics::{ExternalLoad, Workspace, forward_kinematics};
 use crate::model::{Model, Muscle, PathPoint, PathPointKind};
@@ -39,6 +46,8 @@ pub struct PathWorkspace {
     pub(crate) wrapped: WrappedPath,
     /// Per muscle with wraps: the coordinates its length depends on (sorted); empty otherwise.
     wrap_support: Vec<Vec<usize>>,
+    /// Per muscle: coordinates that move its whole path rigidly (its moment arm there is 0).
+    rigid: Vec<Vec<usize>>,
     /// Whether any muscle of the model wraps.
     any_wraps: bool,
     /// Forward kinematics at perturbed positions (boxed: only wrapping models use it).
@@ -65,11 +74,18 @@ impl PathWorkspace {
             .unwrap_or(0);
         let nv = model.nv();
         let max_wraps = model.path_wraps.iter().map(Vec::len).max().unwrap_or(0);
+        let rigid: Vec<Vec<usize>> = model
+            .muscles
+            .iter()
+            .zip(&model.path_wraps)
+            .map(|(m, w)| rigid_coordinates(model, m, w))
+            .collect();
         let wrap_support: Vec<Vec<usize>> = model
             .muscles
             .iter()
             .zip(&model.path_wraps)
-            .map(|(m, w)| {
+            .zip(&rigid)
+            .map(|((m, w), rigid)| {
                 if w.is_empty() {
                     return Vec::new();
                 }
@@ -79,6 +95,7 @@ impl PathWorkspace {
                     .map(|p| p.body)
                     .chain(w.iter().map(|pw| model.wrap_objects[pw.object].body))
                     .flat_map(|b| model.support(b).iter().copied())
+                    .filter(|c| !rigid.contains(c))
                     .collect();
                 s.sort_unstable();
                 s.dedup();
@@ -94,12 +111,54 @@ impl PathWorkspace {
             nv,
             wrapped: WrappedPath::with_capacity(max_points, max_wraps),
             wrap_support,
+            rigid,
             any_wraps,
             fd: any_wraps.then(|| Box::new(Workspace::new(model))),
             q_fd: vec![0.0; nv],
             l_plus: vec![0.0; model.muscles.len()],
         }
     }
+}
+
+/// Coordinates in the support of every body of a muscle's path (points, alternative paths' points
+/// and wrap surfaces) that no moving or conditional point depends on: changing one moves the
+/// whole path rigidly (see the module docs). Sorted.
+fn rigid_coordinates(
+    model: &Model,
+    muscle: &Muscle,
+    wraps: &[crate::model::PathWrap],
+) -> Vec<usize> {
+    let bodies = muscle
+        .path
+        .iter()
+        .chain(muscle.alternative_paths.iter().flat_map(|(_, p)| p.iter()))
+        .map(|p| p.body)
+        .chain(wraps.iter().map(|w| model.wrap_objects[w.object].body));
+    let mut common: Option<Vec<usize>> = None;
+    for b in bodies {
+        let s = model.support(b);
+        common = Some(match common {
+            None => s.to_vec(),
+            Some(c) => c.into_iter().filter(|x| s.contains(x)).collect(),
+        });
+    }
+    let mut common = common.unwrap_or_default();
+    for p in muscle
+        .path
+        .iter()
+        .chain(muscle.alternative_paths.iter().flat_map(|(_, p)| p.iter()))
+    {
+        match &p.kind {
+            PathPointKind::Conditional { coordinate, .. } => common.retain(|c| c != coordinate),
+            PathPointKind::Moving { components } => {
+                for (coord, _) in components.iter().flatten() {
+                    common.retain(|c| c != coord);
+                }
+            }
+            _ => {}
+        }
+    }
+    common
 }
 
 /// Geometry of one path at one state.
@@ -277,20 +336,24 @@ pub fn muscle_geometry(
     out: &mut MuscleGeometry,
 ) {
     for (m, muscle) in model.muscles.iter().enumerate() {
-        if !pw.wrap_support[m].is_empty() {
+        if !model.path_wraps[m].is_empty() {
             out.lengths[m] = wrapped_path(model, ws, m, q, &mut pw.wrapped);
             out.moment_arms.column_mut(m).fill(0.0);
+            out.speeds[m] = 0.0;
             continue;
         }
         let s = path_geometry(model, ws, &muscle.path, q, u, pw, &mut out.scratch);
+        for &c in &pw.rigid[m] {
+            out.scratch[c] = 0.0;
+        }
         out.lengths[m] = s.length;
-        out.speeds[m] = s.speed;
+        out.speeds[m] = -out.scratch.iter().zip(u).map(|(r, v)| r * v).sum::<f64>();
         out.moment_arms.column_mut(m).copy_from_slice(&out.scratch);
     }
     if pw.any_wraps {
         wrap_moment_arms(model, q, pw, out);
         for (m, support) in pw.wrap_support.iter().enumerate() {
-            if !support.is_empty() {
+            if !model.path_wraps[m].is_empty() {
                 out.speeds[m] = -support
                     .iter()
                     .map(|&c| out.moment_arms[(c, m)] * u[c])

@@ -5,6 +5,9 @@
 mod inverse_dynamics;
 mod kinematics;
 mod paths;
+mod pipeline;
+mod smoothness;
+mod static_optimization;
 
 use crate::common;
 use recruit::io::read_osim;

@@ -6,7 +6,7 @@ use recruit::dynamics::{Workspace, forward_kinematics};
 use recruit::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry, muscle_length};
 
 #[test]
-#[ignore = "known gap, README \"Rajagopal 2016\": the two-wrap gastrocnemius paths differ from OpenSim by up to 5.6 mm (76 of 80 muscles match to 1e-9 m)"]
+#[ignore = "known gap, README \"Rajagopal 2016\": the two-wrap gastrocnemius paths differ from OpenSim by up to 1.3e-5 m (76 of 80 muscles match to 1.2e-9 m); the rest is in WrapCylinder's multi-wrap tangency refinement"]
 fn lengths_of_all_80_muscles_match_opensim_on_every_ik_frame() {
     let Some(dir) = folder() else { return };
     let model = scaled_model(&dir);
@@ -55,7 +55,7 @@ fn lengths_of_all_80_muscles_match_opensim_on_every_ik_frame() {
 }
 
 #[test]
-#[ignore = "known gap, README \"Rajagopal 2016\": the two-wrap gastrocnemius paths differ from OpenSim by up to 5.6 mm (76 of 80 muscles match to 1e-9 m)"]
+#[ignore = "known gap, README \"Rajagopal 2016\": the two-wrap gastrocnemius moment arms differ from OpenSim's −∂L/∂q by up to 1e-2 m at single frames where recruit's length jumps inside the ±1e-6 difference stencil (OpenSim's reference is smooth there; the other 216 pairs within 1e-7 m)"]
 fn moment_arms_match_minus_dl_dq_of_opensim_lengths() {
     let Some(dir) = folder() else { return };
     let model = scaled_model(&dir);
@@ -107,4 +107,84 @@ fn moment_arms_match_minus_dl_dq_of_opensim_lengths() {
         "moment arms differ from −dL/dq:\n{}",
         report.join("\n")
     );
+}
+
+#[test]
+fn differences_from_opensims_moment_arm_solver_are_the_wrapping_muscles_only() {
+    // OpenSim's MomentArmSolver reports the generalized force per newton of tension of its
+    // point forces along the path; recruit's is −∂L/∂q. For a straight path they are the same;
+    // for a wrapped one OpenSim's tangent points are not those of the shortest path and the two
+    // differ. Every (muscle, coordinate) pair over 1e-6 m is printed (the README lists them).
+    let Some(dir) = folder() else { return };
+    let model = scaled_model(&dir);
+    let (times, frames) = ik_frames(&dir, &model);
+    let mut ws = Workspace::new(&model);
+    let mut pw = PathWorkspace::new(&model);
+    let mut g = MuscleGeometry::new(&model);
+    let zeros = vec![0.0; model.nv()];
+    let coords = [
+        "hip_flexion",
+        "hip_adduction",
+        "hip_rotation",
+        "knee_angle",
+        "ankle_angle",
+        "subtalar_angle",
+        "mtp_angle",
+    ];
+    let mut tables = Vec::new();
+    for side in ["r", "l"] {
+        for c in coords {
+            let name = format!("{c}_{side}");
+            let (h, rows) = read_numeric_csv(&dir.join(format!("reference/moment_arm_{name}.csv")));
+            tables.push((model.coordinate_index(&name).unwrap(), h, rows));
+        }
+    }
+    // (muscle, coordinate) → (worst |difference|, frame, largest |r_OpenSim|).
+    let mut worst: std::collections::BTreeMap<(usize, usize), (f64, usize, f64)> =
+        Default::default();
+    for (k, q) in frames.iter().enumerate() {
+        forward_kinematics(&model, &mut ws, q, &zeros, &zeros);
+        muscle_geometry(&model, &ws, q, &zeros, &mut pw, &mut g);
+        for (c, h, rows) in &tables {
+            for (col, name) in h.iter().enumerate().skip(1) {
+                let m = model.muscle_index(name).unwrap();
+                // Locked coordinates (subtalar, mtp): OpenSim's solver unlocks the one it is
+                // asked about; recruit's geometry gives −∂L/∂q about every coordinate.
+                let e = (g.moment_arms[(*c, m)] - rows[k][col]).abs();
+                let w = worst.entry((m, *c)).or_insert((0.0, 0, 0.0));
+                w.2 = w.2.max(rows[k][col].abs());
+                if e > w.0 {
+                    w.0 = e;
+                    w.1 = k;
+                }
+            }
+        }
+    }
+    let mut over = Vec::new();
+    for (&(m, c), &(e, k, r)) in &worst {
+        let wraps = !model.path_wraps[m].is_empty();
+        if e > 1e-6 {
+            over.push(format!(
+                "| {} | {} | {:.2e} | {:.2} | {:.4} |",
+                model.muscles[m].name, model.coordinates[c].name, e, times[k], r
+            ));
+            assert!(
+                wraps,
+                "{} about {} differs by {e} without wrapping",
+                model.muscles[m].name, model.coordinates[c].name
+            );
+        }
+    }
+    let straight = worst
+        .iter()
+        .filter(|((m, _), _)| model.path_wraps[*m].is_empty())
+        .map(|(_, w)| w.0)
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{} pairs; straight muscles within {straight:.2e} m; {} pairs over 1e-6 m (muscle | coordinate | max |Δr| m | t s | max |r| m):\n{}",
+        worst.len(),
+        over.len(),
+        over.join("\n")
+    );
+    assert!(straight < 1e-8);
 }
