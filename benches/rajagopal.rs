@@ -1,10 +1,12 @@
-//! Rajagopal 2016 walk (80 muscles, 42 wrapping; the pipeline's 9 residuals and 10 reserves plus
-//! the model's 17 coordinate actuators; 31 balanced coordinates), the ID window 0.45–1.8 s
-//! (136 frames) on the ID tool's 6 Hz kinematics: per-frame recruitment alone (Σa² and min/max
-//! strict, one thread) and with the frame's assembly (forward kinematics, the 80 paths with
-//! their wrapping and `−∂L/∂q`, actuator columns, external loads, RNEA). Needs
+//! Rajagopal 2016 walk (80 muscles, 42 wrapping; the pipeline's 6 residuals and 10 reserves plus
+//! the model's 17 coordinate actuators, 33 in all; 29 balanced coordinates), the ID window 0.45–1.8
+//! s (136 frames) on the ID tool's 6 Hz kinematics: per-frame recruitment alone (Σa² and min/max
+//! strict, one thread) and with the frame's assembly (forward kinematics, the 80 paths with their
+//! wrapping and `−∂L/∂q`, actuator columns, external loads, RNEA). Needs
 //! `../shared/data/opensim/rajagopal2016/`; without it the benchmarks print a message and do
-//! nothing. Figures: README, "Rajagopal 2016".
+//! nothing. Figures (README, "Rajagopal 2016"; 2026-12-16, shared 2-core machine at load average
+//! 7.7–10.8): Σa² 436 µs per frame alone and 38 ms with the assembly; min/max strict 7.8 ms and 43
+//! ms; assembly alone 31 ms (the wrapping muscles' central differences).
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -154,7 +156,7 @@ fn per_frame(c: &mut Bench) {
         .num_threads(1)
         .build()
         .unwrap();
-    let mut g = c.benchmark_group("rajagopal_80m_36a_per_frame");
+    let mut g = c.benchmark_group("rajagopal_80m_33a_per_frame");
     for (name, crit) in CRITERIA {
         let rec = recruiter(&t, &frames, crit);
         let n = frames.len() as u32;
