@@ -19,7 +19,9 @@
 //!    `√((Rθ)² + Δz²)`.
 //! 5. When a path has several wraps (`single = false`), OpenSim then slides each tangent point
 //!    further, up to 100 times, until the straight part meets the helix's first 2 mm chord
-//!    within 0.1°; with one wrap it does not.
+//!    within 0.1°; with one wrap it does not. OpenSim 4.6's refined points end up to 0.3 mm
+//!    further along the axis than this reimplementation's, for a reason not found yet (README,
+//!    "Rajagopal 2016"); single-wrap results agree to 1e-9.
 //!
 //! The result is what OpenSim computes, including its approximations: the tangent points are
 //! not exactly those of the shortest path, so `−∂L/∂q` of this length is not the moment arm of
