@@ -243,6 +243,35 @@ impl SolveResult {
     pub fn criterion(&self) -> crate::recruit::Criterion {
         self.criterion_used
     }
+
+    /// The per-frame solver diagnostics as `recruitment.csv` holds them: column names
+    /// (`max_activity`, `overloaded` (0 or 1), `objective`, `iterations`, `residual`,
+    /// `solve_time_us`) and the table, frames × columns (NaN rows for unsolved frames).
+    pub fn diagnostics(&self) -> (Vec<String>, DMatrix<f64>) {
+        let names: Vec<String> = [
+            "max_activity",
+            "overloaded",
+            "objective",
+            "iterations",
+            "residual",
+            "solve_time_us",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let table = DMatrix::from_fn(self.frames.len(), names.len(), |f, k| {
+            let x = &self.frames[f];
+            match k {
+                0 => x.max_activity,
+                1 => f64::from(u8::from(x.overloaded)),
+                2 => x.objective,
+                3 => f64::from(x.iterations),
+                4 => x.residual,
+                _ => x.solve_time * 1e6,
+            }
+        });
+        (names, table)
+    }
 }
 
 /// How [`write_solve_outputs_with`] writes a run.
@@ -463,28 +492,7 @@ fn write_solve_tables(
         write_matrix_sto(&p, "recruit reactions", time, &rn, &r.reactions)?;
         files.push(p);
     }
-    let diag_names: Vec<String> = [
-        "max_activity",
-        "overloaded",
-        "objective",
-        "iterations",
-        "residual",
-        "solve_time_us",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let diag = DMatrix::from_fn(r.frames.len(), diag_names.len(), |f, k| {
-        let x = &r.frames[f];
-        match k {
-            0 => x.max_activity,
-            1 => f64::from(u8::from(x.overloaded)),
-            2 => x.objective,
-            3 => f64::from(x.iterations),
-            4 => x.residual,
-            _ => x.solve_time * 1e6,
-        }
-    });
+    let (diag_names, diag) = r.diagnostics();
     let p = dir.join("recruitment.csv");
     write_matrix_csv(
         &p,
