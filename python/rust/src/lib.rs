@@ -23,7 +23,7 @@ use std::sync::Arc;
 mod overrides;
 
 create_exception!(
-    _recruit,
+    recruit,
     RecruitError,
     PyException,
     "An error of recruit (a setup, model, motion or load file that cannot be used, or a run that cannot be written); the message is the one the command line prints."
