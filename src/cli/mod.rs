@@ -141,6 +141,8 @@ struct SolveArgs {
     /// Override the setup's sample count (2 to 5000).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     samples: Option<SampleCount>,
+    #[command(flatten)]
+    overrides: OverrideArgs,
     /// Do not write plots.
     #[arg(long)]
     no_plots: bool,
@@ -148,6 +150,83 @@ struct SolveArgs {
     /// muscle_forces_2.png, …) or `top:N`, the N of largest peak force.
     #[arg(long, value_name = "all|top:N", default_value = "all")]
     plot_muscles: pipeline::PlotMuscles,
+}
+
+/// Setup keys set on the command line (applied on top of the setup file and its bases, read
+/// and validated as the same keys in the file).
+#[derive(Args, Debug, Default)]
+pub(crate) struct OverrideArgs {
+    /// Override [model] file (relative to the current folder).
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
+    /// Override [motion] file (relative to the current folder).
+    #[arg(long, value_name = "FILE")]
+    motion: Option<PathBuf>,
+    /// Override [loads] grf: a table with grf_<r|l>_* columns (replaces the setup's loads).
+    #[arg(long, value_name = "FILE", conflicts_with = "external_loads")]
+    grf: Option<PathBuf>,
+    /// Override [loads] external_loads: an OpenSim ExternalLoads .xml (replaces the setup's
+    /// loads).
+    #[arg(long, value_name = "FILE")]
+    external_loads: Option<PathBuf>,
+    /// Override the window with explicit times, s (replaces the setup's phase).
+    #[arg(long, value_name = "START:END", allow_hyphen_values = true)]
+    window: Option<String>,
+    /// Override [window] phase: swing, stance, cycle or all (replaces the setup's times).
+    #[arg(long, value_name = "PHASE", conflicts_with = "window")]
+    phase: Option<String>,
+    /// Override [window] side: right or left.
+    #[arg(long, value_name = "SIDE")]
+    side: Option<String>,
+    /// Override any setup key in dotted form, e.g. --set recruitment.criterion=linear,
+    /// --set window.samples=101, --set motion.columns.knee_angle_r.sign=-1. The value is read
+    /// as in the file (TOML; bare words are strings). Repeatable; applied after the options
+    /// above.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl OverrideArgs {
+    /// The overrides, in the order they apply.
+    pub(crate) fn overrides(&self) -> Result<Vec<recruit::setup::Override>> {
+        use recruit::setup::Override;
+        let path = |p: &Path| p.to_string_lossy().into_owned();
+        let mut v = Vec::new();
+        let files = [
+            (&self.model, "model.file", "--model"),
+            (&self.motion, "motion.file", "--motion"),
+            (&self.grf, "loads.grf", "--grf"),
+            (
+                &self.external_loads,
+                "loads.external_loads",
+                "--external-loads",
+            ),
+        ];
+        for (value, key, option) in files {
+            if let Some(f) = value {
+                // A path is a string whatever it looks like (a file named 2024 stays a name).
+                let quoted = toml::Value::String(path(f)).to_string();
+                v.push(Override::new(key, quoted, option));
+            }
+        }
+        if let Some(w) = &self.window {
+            let (s, e) = w.split_once(':').with_context(|| {
+                format!("--window '{w}': expected START:END in seconds, e.g. 0.5:1.2")
+            })?;
+            v.push(Override::new("window.start", s.trim(), "--window"));
+            v.push(Override::new("window.end", e.trim(), "--window"));
+        }
+        if let Some(p) = &self.phase {
+            v.push(Override::new("window.phase", p.clone(), "--phase"));
+        }
+        if let Some(s) = &self.side {
+            v.push(Override::new("window.side", s.clone(), "--side"));
+        }
+        for a in &self.set {
+            v.push(Override::parse_assignment(a, "--set")?);
+        }
+        Ok(v)
+    }
 }
 
 const ID_ABOUT: &str = "\
@@ -428,7 +507,7 @@ fn paths(a: PathsArgs) -> Result<ExitCode> {
 }
 
 fn solve(a: SolveArgs) -> Result<ExitCode> {
-    let mut setup = recruit::setup::read_setup(&a.setup)?;
+    let mut setup = recruit::setup::read_setup_with(&a.setup, &a.overrides.overrides()?)?;
     if let Some(c) = a.criterion {
         setup.criterion = c;
     }

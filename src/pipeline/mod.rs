@@ -27,7 +27,9 @@ pub use paths::{PathsOptions, PathsResult, Sweep, run_paths, write_paths_outputs
 pub use resolved::{
     ResolvedSetup, balanced_coordinates, resolve_setup, sample_times, setup_model, strength_model,
 };
-pub use solve::{FrameInfo, SolveResult, run_solve, run_solve_with, solve_resolved};
+pub use solve::{
+    FrameInfo, SolveResult, run_solve, run_solve_with, solve_resolved, solve_with_overrides,
+};
 pub use solve_output::{
     Peak, SolveWriteOptions, Summary, UnsolvedFrame, solve_figures, write_solve_outputs,
     write_solve_outputs_with,

@@ -90,6 +90,16 @@ pub fn run_solve(setup: &Setup) -> Result<SolveResult, PipelineError> {
     run_solve_with(setup, setup.criterion)
 }
 
+/// Reads the setup file `setup_path` with `overrides` applied on top of it and its bases
+/// ([`crate::setup::read_setup_with`]), and solves it with its criterion. Override errors name
+/// the override's origin, key and value.
+pub fn solve_with_overrides(
+    setup_path: &std::path::Path,
+    overrides: &[crate::setup::Override],
+) -> Result<SolveResult, PipelineError> {
+    run_solve(&crate::setup::read_setup_with(setup_path, overrides)?)
+}
+
 /// Solves a setup with another criterion (for comparisons).
 pub fn run_solve_with(setup: &Setup, criterion: Criterion) -> Result<SolveResult, PipelineError> {
     let start = Instant::now();

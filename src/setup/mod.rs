@@ -9,11 +9,13 @@
 mod count;
 pub mod muscle_model;
 mod names;
+mod overrides;
 mod schema;
 mod validate;
 mod values;
 
 pub use count::{Count, CountError, CountKind, SampleCount, Samples, SweepCount, SweepPoints};
+pub use overrides::{Override, read_setup_with};
 pub use schema::{ColumnSpec, SetupFile};
 pub use values::{MAX_MAGNITUDE, check as check_value};
 
@@ -55,6 +57,19 @@ pub enum SetupError {
         /// Key.
         key: String,
         /// The value as written.
+        value: String,
+        /// What is wrong and how to fix it.
+        message: String,
+    },
+    /// An override (`--set`, `--model`, a manifest cell) names an unknown key, has a value that
+    /// does not fit its key, or makes the setup invalid.
+    #[error("{origin}: {key} = {value}: {message}")]
+    Override {
+        /// Where the override was given (the option, or the manifest file, line and column).
+        origin: String,
+        /// The key in dotted form.
+        key: String,
+        /// The value as given.
         value: String,
         /// What is wrong and how to fix it.
         message: String,
@@ -294,6 +309,12 @@ fn read_one(path: &Path) -> Result<SetupFile, SetupError> {
 
 /// Reads a setup file, follows its `base` chain, and validates the result.
 pub fn read_setup(path: &Path) -> Result<Setup, SetupError> {
+    validate::validate(path, read_merged(path)?)
+}
+
+/// Reads a setup file and follows its `base` chain: every key the file or one of its bases
+/// sets, the nearest winning, paths absolute. Not yet validated.
+fn read_merged(path: &Path) -> Result<SetupFile, SetupError> {
     let mut file = read_one(path)?;
     let mut seen = vec![std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())];
     let mut base = file.base.clone();
@@ -329,7 +350,7 @@ pub fn read_setup(path: &Path) -> Result<Setup, SetupError> {
         base = parent.base.clone();
         current = bpath;
     }
-    validate::validate(path, file)
+    Ok(file)
 }
 
 fn invalid(

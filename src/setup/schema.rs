@@ -193,8 +193,19 @@ macro_rules! merge_fields {
 
 impl SetupFile {
     /// Fills every key this file leaves unset from `base`. Tables (maps) are merged key by key,
-    /// this file winning.
+    /// this file winning. Keys that exclude each other are replaced as a group: a file that
+    /// gives `[window] start`/`end` replaces an inherited `phase` (and a `phase` replaces
+    /// inherited times); `[loads] grf`, `external_loads` and `none` replace each other.
     pub fn inherit(&mut self, base: &SetupFile) {
+        let (times, phase) = (
+            self.window.start.is_some() || self.window.end.is_some(),
+            self.window.phase.is_some(),
+        );
+        let (grf, xml, none) = (
+            self.loads.grf.is_some(),
+            self.loads.external_loads.is_some(),
+            self.loads.none == Some(true),
+        );
         merge_fields!(self, base, description, data_source);
         merge_fields!(self.model, base.model, file, muscles, actuators);
         merge_map(
@@ -244,6 +255,25 @@ impl SetupFile {
         );
         merge_fields!(self.output, base.output, dir, plots, sto);
         self.muscle_model.inherit(&base.muscle_model);
+        if times && !phase {
+            self.window.phase = None;
+        }
+        if phase && !times {
+            self.window.start = None;
+            self.window.end = None;
+        }
+        if grf || xml || none {
+            let keep = |own: bool, v: &mut Option<String>| {
+                if !own {
+                    *v = None;
+                }
+            };
+            keep(grf, &mut self.loads.grf);
+            keep(xml, &mut self.loads.external_loads);
+            if !none {
+                self.loads.none = None;
+            }
+        }
     }
 }
 
