@@ -55,6 +55,7 @@
 
 pub use nalgebra;
 
+pub mod batch;
 pub mod dynamics;
 pub mod emg;
 pub mod feedback;

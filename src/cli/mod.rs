@@ -1,5 +1,6 @@
 //! Command-line arguments (clap) and their conversion into library options.
 
+mod batch;
 mod compare;
 mod emg;
 mod muscle;
@@ -69,8 +70,9 @@ Any other non-empty folder is refused (recruit never deletes files it did not wr
 tables have one header line and no comments (pandas.read_csv reads them as they are); their \
 units and conventions are in <table>.meta.json beside them.
 
-Exit status: 0 success; 1 compare: some runs could not be set up; 2 error (nothing written); \
-3 solve: no frame could be solved (the outputs are written, with NaN rows).
+Exit status: 0 success; 1 compare: some runs could not be set up, batch: some trial failed or \
+was unsolved; 2 error (nothing written); 3 solve: no frame could be solved (the outputs are \
+written, with NaN rows).
 
 Examples:
   recruit id --model data/models/seed.toml --motion data/motion/subject01-walk.csv \\
@@ -101,6 +103,9 @@ enum Command {
     /// Forward replay checker: replays the recruited muscle forces by forward dynamics over a sweep of sample counts, interpolations, tolerances and feedback, and diagnoses the drift.
     #[command(long_about = replay::REPLAY_ABOUT)]
     Replay(replay::ReplayArgs),
+    /// Many trials from a manifest CSV (setup and overrides per row), resumable, in parallel and shardable over a job array.
+    #[command(long_about = batch::BATCH_ABOUT)]
+    Batch(batch::BatchArgs),
     /// EMG-driven muscle forces: the seed's scaling-factor grid with six cost functions, and a calibration.
     #[command(long_about = emg::EMG_ABOUT)]
     Emg(emg::EmgArgs),
@@ -345,6 +350,7 @@ pub fn run() -> Result<ExitCode> {
         Command::Solve(a) => solve(a),
         Command::Compare(a) => compare::run(a),
         Command::Replay(a) => replay::replay(a),
+        Command::Batch(a) => batch::run(a),
         Command::Emg(a) => emg::emg(a),
         Command::Muscle(a) => muscle::run(a),
     }
