@@ -4,6 +4,7 @@
 #[macro_use]
 mod common;
 
+mod batch;
 mod cli;
 mod compare;
 mod double_pendulum;
