@@ -30,6 +30,8 @@ __all__ = [
     "RecruitError",
     "SolveResult",
     "batch",
+    "batch_merge",
+    "read_batch_summary",
     "read_motion",
     "solve",
     "__version__",
@@ -190,18 +192,53 @@ def read_motion(path: PathLike) -> pd.DataFrame:
     return df
 
 
+# Keyword shortcuts, as the command line's options (``--model F`` is ``--set model.file=F``).
+_SHORTCUTS = {
+    "model": "model.file",
+    "motion": "motion.file",
+    "grf": "loads.grf",
+    "external_loads": "loads.external_loads",
+    "phase": "window.phase",
+    "side": "window.side",
+}
+
+
+_PATH_KEYS = ("model.file", "motion.file", "loads.grf", "loads.external_loads")
+
+
 def _override_value(v: Any) -> str:
+    """A Python value as the override text the library reads as TOML (bare words are
+    strings; a path is always a string)."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, os.PathLike):
-        return os.fspath(v)
+        return json.dumps(os.fspath(v))
+    if isinstance(v, (list, tuple)):
+        return json.dumps([os.fspath(x) if isinstance(x, os.PathLike) else x for x in v])
+    if isinstance(v, float):
+        return repr(v)
     return str(v)
 
 
 def _overrides(overrides: Mapping[str, Any]) -> list[tuple[str, str]]:
-    """Keyword overrides as (dotted setup key, text) pairs: ``recruitment__criterion`` and
-    ``**{"recruitment.criterion": ...}`` are the same key."""
-    return [(k.replace("__", "."), _override_value(v)) for k, v in overrides.items()]
+    """Keyword overrides as (dotted setup key, text) pairs, in the order they apply:
+    ``recruitment__criterion`` and ``**{"recruitment.criterion": ...}`` are the same key;
+    ``window=(start, end)`` sets ``window.start`` and ``window.end``; ``criterion`` and
+    ``samples`` are the command line's ``--criterion`` and ``--samples``."""
+    out: list[tuple[str, str]] = []
+    for k, v in overrides.items():
+        if k == "window" and isinstance(v, (list, tuple)):
+            if len(v) != 2:
+                raise ValueError(f"window={v!r}: expected (start, end) in seconds")
+            out += [("window.start", repr(float(v[0]))), ("window.end", repr(float(v[1])))]
+            continue
+        key = _SHORTCUTS.get(k, k.replace("__", "."))
+        if key in _PATH_KEYS:
+            # A path is a string whatever it looks like (a file named 2024 stays a name).
+            out.append((key, json.dumps(os.fspath(v) if isinstance(v, os.PathLike) else str(v))))
+        else:
+            out.append((key, _override_value(v)))
+    return out
 
 
 class SolveResult:
@@ -293,11 +330,19 @@ class SolveResult:
 
 
 def solve(setup: PathLike, **overrides: Any) -> SolveResult:
-    """Solves a setup file as ``recruit solve`` does, with ``overrides`` of its keys
-    (``criterion="linear"``, ``samples=50``, or dotted keys as ``**{"recruitment.criterion":
-    "linear"}``; ``a__b`` is read as ``a.b``). Raises :class:`RecruitError` with the command
-    line's message when the setup or its inputs cannot be used."""
+    """Solves a setup file as ``recruit solve`` does, with ``overrides`` of its keys, read
+    and validated as the same keys in the file (``recruit solve --set``):
+
+    - any key in dotted form: ``**{"recruitment.criterion": "linear", "window.side": "left"}``,
+      or with ``__`` for the dot: ``recruitment__criterion="linear"``;
+    - the command line's options: ``model=``, ``motion=``, ``grf=``, ``external_loads=``
+      (paths relative to the current folder), ``window=(start, end)``, ``phase=``, ``side=``,
+      ``criterion=`` (spelt as ``--criterion``, e.g. ``"polynomial power=3"``), ``samples=``.
+
+    Raises :class:`RecruitError` with the command line's message when the setup, an
+    override or an input cannot be used (an override's message names ``recruit.solve`` where
+    the command line names ``--set``)."""
     return SolveResult(_recruit.solve(os.fspath(setup), _overrides(overrides)))
 
 
-from .batch import batch  # noqa: E402  (uses solve above)
+from .batching import batch, merge as batch_merge, read_summary as read_batch_summary  # noqa: E402

@@ -54,7 +54,9 @@ def test_summary_equals_cli_summary_but_timing(walk):
     assert py["frames_solved"] == 151 and py["frames_failed"] == 0
 
 
-def test_criterion_override_equals_cli_flag(cli, tmp_path):
+def test_overrides_equal_cli_options(cli, tmp_path):
+    """criterion/samples as --criterion/--samples; dotted keys as --set; shortcuts as the
+    options they are named after."""
     require_gait()
     out = tmp_path / "linear"
     p = run_cli(cli, "solve", str(WALK), "--criterion", "linear", "--samples", "40", "--out", str(out), "--no-plots")
@@ -62,9 +64,29 @@ def test_criterion_override_equals_cli_flag(cli, tmp_path):
     r = recruit.solve(WALK, criterion="linear", samples=40)
     assert r.summary["criterion"] == "linear" and r.summary["samples"] == 40
     assert_frame_equals_csv(r.muscle_forces, out / "muscle_forces.csv")
-    # Dotted keys are the same override.
     r2 = recruit.solve(WALK, **{"recruitment.criterion": "linear", "window.samples": 40})
     assert r2.muscle_forces.equals(r.muscle_forces)
+    r3 = recruit.solve(WALK, recruitment__criterion="linear", window__samples=40)
+    assert r3.muscle_forces.equals(r.muscle_forces)
+    out = tmp_path / "window"
+    p = run_cli(cli, "solve", str(WALK), "--window", "0.6:1.0", "--set", "recruitment.criterion=linear", "--out", str(out), "--no-plots")
+    assert p.returncode == 0, p.stderr
+    r4 = recruit.solve(WALK, window=(0.6, 1.0), **{"recruitment.criterion": "linear"})
+    assert_frame_equals_csv(r4.activities, out / "activities.csv")
+    assert_frame_equals_csv(r4.reactions, out / "reactions.csv")
+
+
+def test_override_error_is_the_cli_message(cli, tmp_path):
+    require_gait()
+    for key, value in [("recruitment.criterion", "cubic"), ("window.side", "middle"), ("recruitment.upper_bond", "true")]:
+        with pytest.raises(recruit.RecruitError) as e:
+            recruit.solve(WALK, **{key: value})
+        msg = str(e.value)
+        assert key in msg and value in msg, msg
+        p = run_cli(cli, "solve", str(WALK), "--set", f"{key}={value}", "--out", str(tmp_path / "o"))
+        assert p.returncode == 2
+        line = [l for l in p.stderr.splitlines() if l.startswith("error: ")][0]
+        assert msg == line[len("error: "):].replace("--set", recruit._recruit.OVERRIDE_ORIGIN), (msg, line)
 
 
 def test_write_gives_the_cli_files(walk, tmp_path):

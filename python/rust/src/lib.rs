@@ -20,6 +20,7 @@ use recruit::spatial::Vec3;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+mod batch;
 mod overrides;
 
 create_exception!(
@@ -374,7 +375,8 @@ fn write_run(
     Ok(files)
 }
 
-/// Reads a setup, applies `overrides` (setup keys → values, see `overrides.rs`) and solves it.
+/// Reads a setup, applies `overrides` (dotted setup keys → values, see `overrides.rs`) and
+/// solves it.
 #[pyfunction]
 #[pyo3(signature = (setup, overrides=Vec::new()))]
 fn solve(
@@ -406,5 +408,6 @@ fn _recruit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     overrides::register(m)?;
+    batch::register(m)?;
     Ok(())
 }
