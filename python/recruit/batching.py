@@ -46,13 +46,15 @@ def read_summary(path: PathLike) -> pd.DataFrame:
 
 
 def _summary(text: str) -> pd.DataFrame:
-    return pd.read_csv(
-        io.StringIO(text),
-        dtype={"id": str, "status": str, "error": str, "dir": str},
-        keep_default_na=False,
-        na_values={c: [""] for c in SUMMARY_COLUMNS if c not in ("id", "status", "error", "dir")},
-        float_precision="round_trip",
-    )
+    # Every cell as text, numbers through Python's float (exact for the writer's shortest
+    # round-trip text, whatever pandas' own parser does); empty numeric cells are NaN.
+    df = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)
+    for c in df.columns:
+        if c in ("frames_solved", "frames"):
+            df[c] = df[c].astype(int)
+        elif c == "max_activity" or c.startswith("time_"):
+            df[c] = [float(v) if v != "" else float("nan") for v in df[c]]
+    return df
 
 
 def run_row(manifest: str, index: int, out: str) -> tuple:

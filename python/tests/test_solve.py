@@ -78,7 +78,7 @@ def test_overrides_equal_cli_options(cli, tmp_path):
 
 def test_override_error_is_the_cli_message(cli, tmp_path):
     require_gait()
-    for key, value in [("recruitment.criterion", "cubic"), ("window.side", "middle"), ("recruitment.upper_bond", "true")]:
+    for key, value in [("recruitment.criterion", "cubic"), ("window.samples", "1"), ("recruitment.upper_bond", "true")]:
         with pytest.raises(recruit.RecruitError) as e:
             recruit.solve(WALK, **{key: value})
         msg = str(e.value)

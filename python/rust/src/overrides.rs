@@ -18,11 +18,12 @@ pub(crate) fn read_setup_with(path: &Path, overrides: &[(String, String)]) -> Py
     for (key, value) in overrides {
         match key.as_str() {
             "criterion" => {
-                criterion = Some(
-                    value
-                        .parse::<Criterion>()
-                        .map_err(|e| input_err(format!("{ORIGIN}: criterion = {value}: {e}")))?,
-                );
+                criterion = Some(value.parse::<Criterion>().map_err(|e| {
+                    input_err(format!(
+                        "{}: {ORIGIN}: criterion = {value}: {e}",
+                        path.display()
+                    ))
+                })?);
             }
             "samples" => {
                 let n = value
@@ -30,7 +31,12 @@ pub(crate) fn read_setup_with(path: &Path, overrides: &[(String, String)]) -> Py
                     .parse::<i128>()
                     .map_err(|_| format!("'{value}' is not a whole number"))
                     .and_then(|n| SampleCount::new(n).map_err(|e| e.to_string()))
-                    .map_err(|e| input_err(format!("{ORIGIN}: samples = {value}: {e}")))?;
+                    .map_err(|e| {
+                        input_err(format!(
+                            "{}: {ORIGIN}: samples = {value}: {e}",
+                            path.display()
+                        ))
+                    })?;
                 samples = Some(n.get());
             }
             _ => layer.push(Override::new(key.clone(), value.clone(), ORIGIN)),
