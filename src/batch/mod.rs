@@ -188,10 +188,11 @@ pub fn run_batch(
         BatchError::Settings(format!("cannot start {:?} threads: {e}", settings.jobs))
     })?;
     let out = settings.out.as_path();
+    let listing = trial::Listing::of(out);
     let trials: Vec<TrialOutcome> = pool.install(|| {
         rows.par_iter()
             .progress_with(progress.clone())
-            .map(|r| run_trial(r, out))
+            .map(|r| trial::run_listed(r, out, &listing))
             .collect()
     });
     progress.finish_and_clear();

@@ -26,9 +26,10 @@ pub const TIMING_FILE: &str = "timing.json";
 pub enum TrialStatus {
     /// Solved (at least one frame).
     Ok,
-    /// Finished by an earlier run (its done-marker exists): nothing was done.
+    /// Finished by an earlier run with status `ok` (its done-marker exists): nothing was done.
     Skipped,
-    /// Ran, but no frame could be solved.
+    /// Ran, but no frame could be solved (also on a rerun that finds it done: it is not
+    /// recomputed).
     Unsolved,
     /// Could not run (bad setup or override, missing input, solver or write error).
     Failed,
@@ -164,6 +165,38 @@ pub(super) fn outcome_of_dir(dir: &Path) -> Option<TrialOutcome> {
 /// leftover of an unfinished run of the same trial is replaced). Never fails: every error
 /// becomes a `failed` outcome (recorded in the trial's directory when it can be written).
 pub fn run_trial(row: &ManifestRow, out: &Path) -> TrialOutcome {
+    run_listed(row, out, &Listing::of(out))
+}
+
+/// The entry names of a batch folder, sorted, read once per batch (a trial looks up its own
+/// leftovers and earlier versions by prefix instead of reading the folder again).
+#[derive(Debug, Default)]
+pub(super) struct Listing(Vec<String>);
+
+impl Listing {
+    /// The entries of `out` (none when it cannot be read).
+    pub(super) fn of(out: &Path) -> Self {
+        let mut v: Vec<String> = std::fs::read_dir(out)
+            .map(|d| {
+                d.flatten()
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default();
+        v.sort();
+        Listing(v)
+    }
+
+    fn with_prefix<'a>(&'a self, prefix: &'a str) -> impl Iterator<Item = &'a String> + 'a {
+        let start = self.0.partition_point(|n| n.as_str() < prefix);
+        self.0[start..]
+            .iter()
+            .take_while(move |n| n.starts_with(prefix))
+    }
+}
+
+/// [`run_trial`] with the folder's entries read beforehand.
+pub(super) fn run_listed(row: &ManifestRow, out: &Path, listing: &Listing) -> TrialOutcome {
     let start = Instant::now();
     let overrides: Vec<String> = row
         .overrides
@@ -214,8 +247,12 @@ pub fn run_trial(row: &ManifestRow, out: &Path) -> TrialOutcome {
         |record: TrialRecord, timing| TrialOutcome::from_record(record, name.clone(), timing);
     if dir.join(DONE_MARKER).is_file() {
         return match outcome_of_dir(&dir) {
+            // Done earlier; an unsolved trial stays unsolved (it would be again).
             Some(o) => TrialOutcome {
-                status: TrialStatus::Skipped,
+                status: match o.status {
+                    TrialStatus::Unsolved => TrialStatus::Unsolved,
+                    _ => TrialStatus::Skipped,
+                },
                 ..o
             },
             None => {
@@ -227,7 +264,15 @@ pub fn run_trial(row: &ManifestRow, out: &Path) -> TrialOutcome {
             }
         };
     }
-    let outcome = match write_trial(&dir, &name, out, setup.as_ref(), &mut record, start) {
+    let outcome = match write_trial(
+        &dir,
+        &name,
+        out,
+        listing,
+        setup.as_ref(),
+        &mut record,
+        start,
+    ) {
         Ok(timing) => TrialOutcome::from_record(record.clone(), name.clone(), Some(timing)),
         Err(e) => {
             // Not even the failure could be written: report it anyway.
@@ -239,17 +284,22 @@ pub fn run_trial(row: &ManifestRow, out: &Path) -> TrialOutcome {
             failed(record.clone(), None)
         }
     };
-    remove_superseded(out, &row.id, &name);
+    remove_superseded(out, listing, &row.id, &name);
     outcome
 }
 
 /// Removes what an unfinished earlier run of this trial left (its temporary siblings, a
 /// failed attempt's directory), so the new run moves into place in one rename.
-fn clear_leftovers(dir: &Path, name: &str, out: &Path) -> Result<(), PipelineError> {
+fn clear_leftovers(
+    dir: &Path,
+    name: &str,
+    out: &Path,
+    listing: &Listing,
+) -> Result<(), PipelineError> {
     let tmp_prefix = format!(".{name}.recruit-");
-    for e in std::fs::read_dir(out).map_err(|e| io(out, e))?.flatten() {
-        if e.file_name().to_string_lossy().starts_with(&tmp_prefix) {
-            let p = e.path();
+    for n in listing.with_prefix(&tmp_prefix) {
+        let p = out.join(n);
+        if p.exists() {
             std::fs::remove_dir_all(&p).map_err(|e| io(&p, e))?;
         }
     }
@@ -270,11 +320,12 @@ fn write_trial(
     dir: &Path,
     name: &str,
     out: &Path,
+    listing: &Listing,
     setup: Option<&crate::setup::Setup>,
     record: &mut TrialRecord,
     start: Instant,
 ) -> Result<TrialTiming, PipelineError> {
-    clear_leftovers(dir, name, out)?;
+    clear_leftovers(dir, name, out, listing)?;
     let run = RunDir::prepare(dir, "recruit batch")?;
     let tmp = run.path().to_path_buf();
     let mut timing = TrialTiming::default();
@@ -335,17 +386,13 @@ fn write_trial(
 
 /// Removes the directories of earlier versions of row `id` (another hash: its setup, inputs or
 /// overrides changed), so `--out` holds one result per id.
-fn remove_superseded(out: &Path, id: &str, keep: &str) {
-    let Ok(entries) = std::fs::read_dir(out) else {
-        return;
-    };
+fn remove_superseded(out: &Path, listing: &Listing, id: &str, keep: &str) {
     let prefix = format!("{id}-");
-    for e in entries.flatten() {
-        let n = e.file_name().to_string_lossy().into_owned();
-        if n == keep || !n.starts_with(&prefix) {
+    for n in listing.with_prefix(&prefix) {
+        if n == keep {
             continue;
         }
-        let p: PathBuf = e.path();
+        let p: PathBuf = out.join(n);
         let ours = p.join(RUN_MARKER).is_file();
         if ours && read_trial_dir(&p).is_some_and(|(r, _)| r.id == id) {
             let _ = std::fs::remove_dir_all(&p);

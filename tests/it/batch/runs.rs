@@ -9,6 +9,18 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// The seed's setup 2 cannot be solved at any frame (see the README): its trials are
+/// `unsolved`, so a batch holding them exits 1.
+fn unsolvable(id: &str) -> bool {
+    id.starts_with("setup2-")
+}
+
+/// Exit status 1: the batch ran, and some trial (setup 2's) did not succeed.
+fn ran_with_unsolved(o: &std::process::Output) {
+    assert_eq!(o.status.code(), Some(1), "{}", text(o));
+    assert!(text(o).contains("unsolved setup2-"), "{}", text(o));
+}
+
 #[test]
 fn a_rerun_skips_every_finished_trial_and_reports_the_same() {
     let dir = scratch("batch", "rerun");
@@ -35,9 +47,21 @@ fn a_rerun_skips_every_finished_trial_and_reports_the_same() {
     assert_eq!(timings.len(), 10);
 
     let second = batch(&[s(&m), "--out", s(&out), "--jobs", "1"]);
-    assert!(second.status.success(), "{}", text(&second));
+    ran_with_unsolved(&second);
+    assert!(
+        text(&second).contains("0 ok, 8 skipped, 2 unsolved"),
+        "{}",
+        text(&second)
+    );
     let two = summary(&out);
-    assert!(two[1..].iter().all(|r| r[1] == "skipped"), "{two:?}");
+    for r in &two[1..] {
+        let want = if unsolvable(&r[0]) {
+            "unsolved"
+        } else {
+            "skipped"
+        };
+        assert_eq!(r[1], want, "{r:?}");
+    }
     assert_eq!(deterministic(&one, false), deterministic(&two, false));
     // No trial was redone: its files, timing included, are the first run's.
     assert_eq!(trial_files(&out), files);
@@ -52,7 +76,9 @@ fn a_rerun_skips_every_finished_trial_and_reports_the_same() {
     assert_eq!(one, {
         let mut t = two.clone();
         for r in &mut t[1..] {
-            r[1] = "ok".into();
+            if r[1] == "skipped" {
+                r[1] = "ok".into();
+            }
         }
         t
     });
@@ -64,17 +90,17 @@ fn shards_sharing_or_merging_their_folders_give_the_unsharded_summary() {
     let m = manifest(&dir, "trials.csv", SEED_HEADER, &seed_rows());
     let whole = dir.join("whole");
     let o = batch(&[s(&m), "--out", s(&whole), "--jobs", "2"]);
-    assert!(o.status.success(), "{}", text(&o));
+    ran_with_unsolved(&o);
     // Two shards into two folders (different thread counts), merged.
     let (a, b) = (dir.join("a"), dir.join("b"));
     let o = batch(&[s(&m), "--out", s(&a), "--shard", "0/2", "--jobs", "1"]);
-    assert!(o.status.success(), "{}", text(&o));
+    ran_with_unsolved(&o);
     assert_eq!(summary(&a).len(), 6, "rows 0, 2, 4, 6, 8");
     let o = batch(&[s(&m), "--out", s(&b), "--shard", "1/2", "--jobs", "2"]);
-    assert!(o.status.success(), "{}", text(&o));
+    ran_with_unsolved(&o);
     let merged = dir.join("merged");
     let o = batch(&["--merge", s(&a), s(&b), "--out", s(&merged)]);
-    assert!(o.status.success(), "{}", text(&o));
+    ran_with_unsolved(&o);
     let want = deterministic(&summary(&whole), true);
     assert_eq!(deterministic(&summary(&merged), true), want);
     // The trial folders themselves are the same bytes.
@@ -85,7 +111,7 @@ fn shards_sharing_or_merging_their_folders_give_the_unsharded_summary() {
     let shared = dir.join("shared");
     for k in ["0/2", "1/2"] {
         let o = batch(&[s(&m), "--out", s(&shared), "--shard", k]);
-        assert!(o.status.success(), "{}", text(&o));
+        ran_with_unsolved(&o);
     }
     assert_eq!(deterministic(&summary(&shared), true), want);
     // Bad shards are refused before anything runs.
@@ -100,9 +126,9 @@ fn a_broken_row_fails_alone_with_its_error_in_the_summary() {
     let dir = scratch("batch", "broken");
     let rows = [
         "good,{setup1},".to_string(),
-        "typed,{setup2},abc".to_string(),
+        "typed,{setup3},abc".to_string(),
         "nosetup,missing.toml,".to_string(),
-        "good2,{setup3},".to_string(),
+        "good2,{setup4},".to_string(),
     ];
     let m = manifest(&dir, "trials.csv", "id,setup,window.samples", &rows);
     let out = dir.join("out");
@@ -145,7 +171,7 @@ fn a_broken_row_fails_alone_with_its_error_in_the_summary() {
     // Fixing the row replaces its failed folder.
     let fixed = [
         "good,{setup1},".to_string(),
-        "typed,{setup2},21".to_string(),
+        "typed,{setup3},21".to_string(),
     ];
     let m2 = manifest(&dir, "trials.csv", "id,setup,window.samples", &fixed);
     let o = batch(&[s(&m2), "--out", s(&out)]);
@@ -160,7 +186,8 @@ fn a_broken_row_fails_alone_with_its_error_in_the_summary() {
 fn a_killed_batch_resumed_gives_the_uninterrupted_outputs() {
     let dir = scratch("batch", "kill");
     // Trials long enough (several thousand samples) that the kill lands between them.
-    let rows: Vec<String> = (1..=4)
+    let rows: Vec<String> = [1, 3, 4, 5]
+        .iter()
         .map(|n| format!("t{n},{{setup{n}}},4000,false"))
         .collect();
     let m = manifest(
