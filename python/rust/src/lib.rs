@@ -68,7 +68,7 @@ fn matrix_bytes<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyBytes> {
 
 /// Native-endian bytes as `f64`s; `what` names the argument in the message.
 fn from_bytes(b: &[u8], what: &str) -> PyResult<Vec<f64>> {
-    if b.len() % 8 != 0 {
+    if !b.len().is_multiple_of(8) {
         return Err(input_err(format!(
             "{what}: {} bytes is not a whole number of float64 values",
             b.len()
@@ -81,6 +81,15 @@ fn from_bytes(b: &[u8], what: &str) -> PyResult<Vec<f64>> {
 
 /// A table handed to Python: `(column names, time, values frames × columns)`.
 type Table<'py> = (Vec<String>, Bound<'py, PyBytes>, Bound<'py, PyBytes>);
+
+/// A motion table handed to Python: `(column names, time, values frames × columns,
+/// in_degrees)`.
+type MotionTable<'py> = (
+    Vec<String>,
+    Bound<'py, PyBytes>,
+    Bound<'py, PyBytes>,
+    Option<bool>,
+);
 
 /// A musculoskeletal model, read once and shared (immutable).
 #[pyclass(frozen, name = "Model", module = "recruit._recruit")]
@@ -260,15 +269,7 @@ impl PyModel {
 /// Reads a motion table (`.mot`, `.sto` or `.csv`) as it is in the file (units unchanged):
 /// `(column names, time, values, in_degrees)`.
 #[pyfunction]
-fn read_motion<'py>(
-    py: Python<'py>,
-    path: PathBuf,
-) -> PyResult<(
-    Vec<String>,
-    Bound<'py, PyBytes>,
-    Bound<'py, PyBytes>,
-    Option<bool>,
-)> {
+fn read_motion<'py>(py: Python<'py>, path: PathBuf) -> PyResult<MotionTable<'py>> {
     let t = py
         .detach(|| recruit::motion::read_table(&path))
         .map_err(py_err)?;
