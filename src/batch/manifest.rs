@@ -170,6 +170,7 @@ pub fn read_manifest(path: &Path) -> Result<Manifest, BatchError> {
         }
     }
     let mut rows: Vec<ManifestRow> = Vec::new();
+    let mut lines: std::collections::BTreeMap<String, usize> = Default::default();
     for rec in records {
         let rec =
             rec.map_err(|e| err(e.position().map_or(0, |p| p.line() as usize), e.to_string()))?;
@@ -190,13 +191,10 @@ pub fn read_manifest(path: &Path) -> Result<Manifest, BatchError> {
         }
         let id = rec[0].to_string();
         check_id(&id).map_err(|m| err(line, m))?;
-        if let Some(other) = rows.iter().find(|r| r.id == id) {
+        if let Some(other) = lines.insert(id.clone(), line) {
             return Err(err(
                 line,
-                format!(
-                    "id '{id}' is also the id of line {}: ids must be unique",
-                    other.line
-                ),
+                format!("id '{id}' is also the id of line {other}: ids must be unique"),
             ));
         }
         let setup_cell = rec[1].to_string();

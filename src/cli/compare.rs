@@ -60,6 +60,8 @@ pub struct CompareArgs {
     /// Do not write plots.
     #[arg(long)]
     no_plots: bool,
+    #[command(flatten)]
+    overrides: super::OverrideArgs,
 }
 
 /// Runs `recruit compare`.
@@ -82,10 +84,12 @@ pub fn run(a: CompareArgs) -> Result<ExitCode> {
         (Some(p), false) => Some(EmgTiming::read(p)?),
         (None, false) => Some(EmgTiming::perry()),
     };
+    // The same overrides on every setup.
+    let overrides = a.overrides.overrides()?;
     let setups = a
         .setups
         .iter()
-        .map(|p| recruit::setup::read_setup(p))
+        .map(|p| recruit::setup::read_setup_with(p, &overrides))
         .collect::<Result<Vec<_>, _>>()?;
     let options = CompareOptions {
         criteria,

@@ -111,11 +111,13 @@ pub(crate) struct ReplayArgs {
     /// Do not write plots.
     #[arg(long)]
     no_plots: bool,
+    #[command(flatten)]
+    overrides: super::OverrideArgs,
 }
 
 /// Runs `recruit replay`.
 pub(super) fn replay(a: ReplayArgs) -> Result<ExitCode> {
-    let setup = recruit::setup::read_setup(&a.setup)?;
+    let setup = recruit::setup::read_setup_with(&a.setup, &a.overrides.overrides()?)?;
     let forces = a
         .interp
         .iter()

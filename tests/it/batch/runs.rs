@@ -27,16 +27,20 @@ fn a_rerun_skips_every_finished_trial_and_reports_the_same() {
     let m = manifest(&dir, "trials.csv", SEED_HEADER, &seed_rows());
     let out = dir.join("out");
     let first = batch(&[s(&m), "--out", s(&out), "--jobs", "2"]);
-    assert!(first.status.success(), "{}", text(&first));
+    ran_with_unsolved(&first);
     let one = summary(&out);
     assert_eq!(one.len(), 11, "header + 10 trials");
-    assert!(one[1..].iter().all(|r| r[1] == "ok"), "{one:?}");
-    // Every trial solved frames and reports its peak activity.
-    assert!(
-        one[1..].iter().all(|r| r[2] == "51" && r[3] == "51"),
-        "{one:?}"
-    );
-    assert!(one[1..].iter().all(|r| r[4].parse::<f64>().unwrap() > 0.0));
+    for r in &one[1..] {
+        let cells = (&r[1][..], &r[2][..], &r[3][..]);
+        if unsolvable(&r[0]) {
+            assert_eq!(cells, ("unsolved", "0", "51"), "{r:?}");
+            assert_eq!(r[4], "", "no max activity without a solved frame");
+        } else {
+            // Solved at every frame, with its peak activity.
+            assert_eq!(cells, ("ok", "51", "51"), "{r:?}");
+            assert!(r[4].parse::<f64>().unwrap() > 0.0, "{r:?}");
+        }
+    }
     let files = trial_files(&out);
     let timings: Vec<Vec<u8>> = std::fs::read_dir(&out)
         .unwrap()
