@@ -264,7 +264,7 @@ pub(super) fn run_listed(row: &ManifestRow, out: &Path, listing: &Listing) -> Tr
             }
         };
     }
-    let outcome = match write_trial(
+    match write_trial(
         &dir,
         &name,
         out,
@@ -273,7 +273,11 @@ pub(super) fn run_listed(row: &ManifestRow, out: &Path, listing: &Listing) -> Tr
         &mut record,
         start,
     ) {
-        Ok(timing) => TrialOutcome::from_record(record.clone(), name.clone(), Some(timing)),
+        Ok(timing) => {
+            // Only once this version is in place: earlier versions go.
+            remove_superseded(out, listing, &row.id, &name);
+            TrialOutcome::from_record(record.clone(), name.clone(), Some(timing))
+        }
         Err(e) => {
             // Not even the failure could be written: report it anyway.
             record.status = TrialStatus::Failed;
@@ -283,9 +287,7 @@ pub(super) fn run_listed(row: &ManifestRow, out: &Path, listing: &Listing) -> Tr
             });
             failed(record.clone(), None)
         }
-    };
-    remove_superseded(out, listing, &row.id, &name);
-    outcome
+    }
 }
 
 /// Removes what an unfinished earlier run of this trial left (its temporary siblings, a
