@@ -54,7 +54,13 @@ pub(crate) struct BatchArgs {
     merge: Vec<PathBuf>,
 }
 
-fn report(summary: &BatchSummary, run: &[recruit::batch::TrialOutcome]) -> ExitCode {
+/// Reports the failures (stderr) and the counts (stdout, or stderr when stdout carries the
+/// summary itself).
+fn report(
+    summary: &BatchSummary,
+    run: &[recruit::batch::TrialOutcome],
+    counts_to_stderr: bool,
+) -> ExitCode {
     for t in run.iter().filter(|t| !t.status.succeeded()) {
         eprintln!(
             "{} {}: {}",
@@ -64,7 +70,7 @@ fn report(summary: &BatchSummary, run: &[recruit::batch::TrialOutcome]) -> ExitC
         );
     }
     let count = |s| run.iter().filter(|t| t.status == s).count();
-    println!(
+    let line = format!(
         "{} trials: {} ok, {} skipped, {} unsolved, {} failed ({} in the summary)",
         run.len(),
         count(TrialStatus::Ok),
@@ -73,6 +79,11 @@ fn report(summary: &BatchSummary, run: &[recruit::batch::TrialOutcome]) -> ExitC
         count(TrialStatus::Failed),
         summary.trials.len()
     );
+    if counts_to_stderr {
+        eprintln!("{line}");
+    } else {
+        println!("{line}");
+    }
     if run.iter().all(|t| t.status.succeeded()) {
         ExitCode::SUCCESS
     } else {
@@ -88,7 +99,7 @@ pub(crate) fn run(a: BatchArgs) -> Result<ExitCode> {
             Some(out) => println!("wrote {}", out.join(SUMMARY_FILE).display()),
             None => print!("{}", s.to_csv()),
         }
-        return Ok(report(&s, &s.trials));
+        return Ok(report(&s, &s.trials, a.out.is_none()));
     }
     let (Some(manifest), Some(out)) = (&a.manifest, &a.out) else {
         bail!("give a manifest and --out (or --merge DIR...)");
@@ -105,5 +116,5 @@ pub(crate) fn run(a: BatchArgs) -> Result<ExitCode> {
     );
     let run = run_batch(&manifest, &settings, &bar)?;
     println!("wrote {}", out.join(SUMMARY_FILE).display());
-    Ok(report(&run.summary, &run.trials))
+    Ok(report(&run.summary, &run.trials, false))
 }
