@@ -214,6 +214,9 @@ fn a_killed_batch_resumed_gives_the_uninterrupted_outputs() {
     let done = |out: &Path| {
         std::fs::read_dir(out).map_or(0, |d| {
             d.flatten()
+                // Trial folders in place only: the done-marker is also written (last) inside
+                // the temporary folder just before it is moved into place.
+                .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
                 .filter(|e| e.path().join("done").is_file())
                 .count()
         })
