@@ -176,23 +176,17 @@ impl DenseHistory {
     }
 }
 
-/// A [`Dopri5`] for delay systems: steps limited to the smallest delay, restarts at the
-/// breakpoints, and every accepted step recorded into the [`DenseHistory`].
-pub struct DelayIntegrator {
-    inner: Dopri5,
+/// The distinct delays of a delay system and its breakpoints, shared by the delay integrators.
+#[derive(Clone, Debug)]
+pub(crate) struct DelaySet {
     min_delay: f64,
     delays: Vec<f64>,
     breakpoints: Vec<f64>,
 }
 
-impl DelayIntegrator {
-    /// An integrator of dimension `n` for the positive `delays` (s), after validating both.
-    /// `settings.h_max` is lowered to `min(delays)/1.02` if larger.
-    pub fn new(
-        n: usize,
-        mut settings: Dopri5Settings,
-        delays: &[f64],
-    ) -> Result<Self, IntegratorError> {
+impl DelaySet {
+    /// The positive, finite `delays` (duplicates within 1e-12 relative merged), sorted.
+    pub(crate) fn new(delays: &[f64]) -> Result<Self, IntegratorError> {
         let mut ds: Vec<f64> = Vec::with_capacity(delays.len());
         for &d in delays {
             if !(d.is_finite() && d > 0.0) {
@@ -208,28 +202,26 @@ impl DelayIntegrator {
         }
         ds.sort_by(f64::total_cmp);
         let min_delay = ds.first().copied().unwrap_or(f64::INFINITY);
-        let cap = min_delay / 1.02;
-        settings.h_max = Some(settings.h_max.map_or(cap, |h| h.min(cap)));
         Ok(Self {
-            inner: Dopri5::new(n, settings)?,
             min_delay,
             delays: ds,
             breakpoints: Vec::new(),
         })
     }
 
-    /// The distinct delays, ascending.
-    pub fn delays(&self) -> &[f64] {
-        &self.delays
-    }
-
-    /// The smallest delay (infinite without delays), s.
-    pub fn min_delay(&self) -> f64 {
-        self.min_delay
+    /// The largest step that keeps every delayed argument in an accepted step:
+    /// `min(delays)/1.02`, combined with a given `h_max`.
+    pub(crate) fn cap(&self, h_max: Option<f64>) -> Option<f64> {
+        let cap = self.min_delay / 1.02;
+        if cap.is_finite() {
+            Some(h_max.map_or(cap, |h| h.min(cap)))
+        } else {
+            h_max
+        }
     }
 
     /// The breakpoints in `(t0, t_end)`: `t0 + Σ n_i·τ_i` with `1 ≤ Σ n_i ≤ 5`, sorted.
-    pub fn breakpoints(&mut self, t0: f64, t_end: f64) -> &[f64] {
+    pub(crate) fn breakpoints(&mut self, t0: f64, t_end: f64) -> &[f64] {
         // Level by level in one buffer (no allocation once it has grown): level L holds the
         // sums of L delays, read by index while level L + 1 is appended.
         let span = t_end - t0;
@@ -256,6 +248,61 @@ impl DelayIntegrator {
         bp
     }
 
+    /// The end of segment `k` (0-based) after [`DelaySet::breakpoints`]: breakpoint `k`, or
+    /// `t_end` past the last.
+    pub(crate) fn segment_end(&self, k: usize, t_end: f64) -> f64 {
+        self.breakpoints.get(k).copied().unwrap_or(t_end)
+    }
+
+    /// The distinct delays, ascending.
+    pub(crate) fn delays(&self) -> &[f64] {
+        &self.delays
+    }
+
+    /// The smallest delay (infinite without delays), s.
+    pub(crate) fn min_delay(&self) -> f64 {
+        self.min_delay
+    }
+}
+
+/// A [`Dopri5`] for delay systems: steps limited to the smallest delay, restarts at the
+/// breakpoints, and every accepted step recorded into the [`DenseHistory`].
+pub struct DelayIntegrator {
+    inner: Dopri5,
+    set: DelaySet,
+}
+
+impl DelayIntegrator {
+    /// An integrator of dimension `n` for the positive `delays` (s), after validating both.
+    /// `settings.h_max` is lowered to `min(delays)/1.02` if larger.
+    pub fn new(
+        n: usize,
+        mut settings: Dopri5Settings,
+        delays: &[f64],
+    ) -> Result<Self, IntegratorError> {
+        let set = DelaySet::new(delays)?;
+        settings.h_max = set.cap(settings.h_max);
+        Ok(Self {
+            inner: Dopri5::new(n, settings)?,
+            set,
+        })
+    }
+
+    /// The distinct delays, ascending.
+    pub fn delays(&self) -> &[f64] {
+        self.set.delays()
+    }
+
+    /// The smallest delay (infinite without delays), s.
+    pub fn min_delay(&self) -> f64 {
+        self.set.min_delay()
+    }
+
+    /// The breakpoints in `(t0, t_end)`: `t0 + Σ n_i·τ_i` with `1 ≤ Σ n_i ≤ 5`, sorted.
+    pub fn breakpoints(&mut self, t0: f64, t_end: f64) -> &[f64] {
+        self.set.breakpoints(t0, t_end)
+    }
+
     /// Integrates from `(t0, y)` to `t_end`, recording steps into `history` (which the system
     /// reads) and calling `hook` after each accepted step. The history should have been
     /// created or [`DenseHistory::reset`] at `(t0, y)`.
@@ -268,16 +315,12 @@ impl DelayIntegrator {
         history: &RefCell<DenseHistory>,
         mut hook: Option<&mut dyn FnMut(&StepView<'_>) -> StepControl>,
     ) -> Result<Outcome, IntegratorError> {
-        self.breakpoints(t0, t_end);
+        self.set.breakpoints(t0, t_end);
         let mut stats = Stats::default();
         let mut t = t0;
         let mut k = 0;
         loop {
-            let t_b = if k < self.breakpoints.len() {
-                self.breakpoints[k]
-            } else {
-                t_end
-            };
+            let t_b = self.set.segment_end(k, t_end);
             k += 1;
             let mut stopped = false;
             let mut record = |view: &StepView<'_>| {

@@ -10,7 +10,8 @@
 //!   order-of-convergence tests and simple fixed-step replays.
 //! * [`GridSampler`]: the dense output at prescribed times, from the step hook.
 //! * [`DelayIntegrator`] and [`DenseHistory`]: delay-differential equations `y' = f(t, y(t),
-//!   y(t − τ_i))`, the past read from the kept dense output of earlier steps.
+//!   y(t − τ_i))`, the past read from the kept dense output of earlier steps; [`DelayRodas4`]
+//!   the same on RODAS4 for stiff delay systems.
 //! * [`Rodas4`]: the stiffly accurate Rosenbrock method RODAS4 (Hairer & Wanner 1996, §IV.7)
 //!   with finite-difference Jacobian and 3rd-order dense output, for stiff systems (the
 //!   Virtual Muscle's tendon).
@@ -21,12 +22,14 @@
 //!
 //! Only forward integration (`t_end > t0`) is supported.
 
+mod delay_rodas;
 mod dopri5;
 mod fixed;
 mod history;
 mod rodas4;
 mod sampler;
 
+pub use delay_rodas::DelayRodas4;
 pub use dopri5::{
     DenseStep, Direction, Dopri5, Dopri5Settings, Event, EventHit, Outcome, StepControl, StepHook,
     StepView, StopReason,

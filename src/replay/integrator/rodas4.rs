@@ -173,6 +173,12 @@ impl RodasDense<'_> {
             *o = y0[i] + s * (dy[i] + s1 * (r2[i] + s * r3[i]));
         }
     }
+    /// The coefficients `[y0, y1 − y0, r2, r3]` of `y(t_prev + s·h) = y0 + s·(y1 − y0 +
+    /// (1 − s)·(r2 + s·r3))`, each of length n (for [`super::DenseHistory::record_raw`]).
+    pub fn coefficients(&self) -> [&[f64]; 4] {
+        let [y0, dy, r2, r3] = self.cont;
+        [y0, dy, r2, r3]
+    }
     /// Component `i` of `y(t)`.
     pub fn eval_component(&self, t: f64, i: usize) -> f64 {
         let s = (t - self.t_prev) / self.h;
