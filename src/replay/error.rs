@@ -124,6 +124,14 @@ pub enum ReplayError {
         /// Expected length.
         expected: usize,
     },
+    /// A muscle model cannot be driven as the muscle-driven replay needs.
+    #[error("muscle '{muscle}': {message}")]
+    MuscleModel {
+        /// The muscle.
+        muscle: String,
+        /// What is wrong, and what to do.
+        message: String,
+    },
     /// The integrator rejected its settings.
     #[error("integrator: {0}")]
     Integrator(#[from] IntegratorError),

@@ -29,6 +29,7 @@ mod engine;
 mod error;
 mod forces;
 pub mod integrator;
+pub mod muscle_driven;
 mod names;
 mod reference;
 mod settings;

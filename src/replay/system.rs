@@ -337,7 +337,7 @@ impl<'m> ReplayDynamics<'m> {
 
 /// In-place Cholesky of the row-major `n × n` SPD matrix `a` (lower triangle) and solve of
 /// `a x = b` into `b`. Returns the failing pivot index.
-fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> Result<(), usize> {
+pub(crate) fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> Result<(), usize> {
     for j in 0..n {
         let mut d = a[j * n + j];
         for k in 0..j {

@@ -50,7 +50,7 @@ pub use activation::{ActivationOptions, NeuralInput, neural_input};
 pub use elements::{Pennation, SeriesElastic};
 pub use error::VirtualMuscleError;
 pub use fibre::{FibreParameters, FibreSet, Sag, Yield};
-pub use mtu::{MuscleOutputs, PoolLayout, Tendon, VirtualMuscle};
+pub use mtu::{MuscleOutputs, PoolLayout, RigidInverse, Tendon, VirtualMuscle};
 pub use parameters::{
     DEFAULT_L_MAX, DEFAULT_L0T_FACTOR, LMaxChoice, MtuParameters, l_max_from_ranges,
 };

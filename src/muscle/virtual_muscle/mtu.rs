@@ -279,6 +279,33 @@ impl VirtualMuscle {
         }
     }
 
+    /// The rigid-tendon inverse of the force: at MTU length `l_mt` (m) and speed `v_mt` (m/s),
+    /// the activation `Af` at which the tendon force is `force` (N),
+    /// `Af = (force/(F0·cos α) − F_PE)/(FL·FV)` with the passive elements at the same fibre
+    /// length and speed. Only for a rigid tendon and one fibre pool (a muscle-driven replay's
+    /// feedforward inverts its activation stages along this `Af`); `None` otherwise.
+    pub fn rigid_activation(&self, l_mt: f64, v_mt: f64, force: f64) -> Option<RigidInverse> {
+        if self.tendon != Tendon::Rigid || self.composition.pools().len() != 1 {
+            return None;
+        }
+        let l0 = self.mtu.optimal_fiber_length;
+        let a0 = self.mtu.pennation_angle;
+        let x = ((l_mt - self.mtu.tendon_length_at_f0) / l0).max(1e-6);
+        let l = self.pennation.fibre_length(a0, x);
+        let v = self.pennation.fibre_speed(a0, x, v_mt / l0);
+        let cos = self.pennation.cos(a0, l).max(1e-3);
+        let p = &self.composition.pools()[0].parameters;
+        let unit = elements::force_length(p, l) * elements::force_velocity(p, v, l);
+        let passive =
+            elements::pe1(&self.passive, l, v, self.mtu.l_max) + elements::pe2(&self.passive, l);
+        let af = (force / (self.mtu.max_isometric_force * cos) - passive) / unit;
+        Some(RigidInverse {
+            activation: af,
+            fibre_length: l,
+            fibre_velocity: v,
+        })
+    }
+
     /// The fibre velocity V (L0/s) at which the fibre force equals `target` (F0): safeguarded
     /// Newton on a bracket (the fibre force is strictly increasing in V).
     fn solve_velocity(&self, afs: &[f64; MAX_POOLS], l: f64, target: f64, guess: f64) -> f64 {
@@ -429,6 +456,17 @@ impl VirtualMuscle {
             }
         }
     }
+}
+
+/// What [`VirtualMuscle::rigid_activation`] returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidInverse {
+    /// The activation `Af` the force needs (outside `[0, 1)` when no activation can give it).
+    pub activation: f64,
+    /// Fibre length, L0.
+    pub fibre_length: f64,
+    /// Fibre velocity, L0/s (lengthening positive).
+    pub fibre_velocity: f64,
 }
 
 /// Most fibre pools a muscle may have (a fixed bound so that evaluations do not allocate).

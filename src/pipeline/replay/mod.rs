@@ -42,6 +42,8 @@ use std::time::Instant;
 mod diagnose;
 mod error;
 mod figures;
+mod muscle_drive;
+mod muscle_run;
 mod options;
 mod recruitment;
 mod report;
@@ -51,6 +53,8 @@ mod write;
 use diagnose::*;
 pub use diagnose::{PdCure, SweepDiagnosis};
 pub use error::SweepError;
+pub use muscle_drive::{InvertedDrive, STENCIL_STEP};
+pub use muscle_run::{MuscleContext, MuscleDriveMode, MuscleRunOptions};
 use options::*;
 pub use options::{
     FeedbackMode, ForceMode, ReplayOptions, RunSpec, criterion_name, derivatives_name,

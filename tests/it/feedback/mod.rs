@@ -3,4 +3,5 @@
 
 mod afferents;
 mod delay;
+mod muscle_driven;
 mod settings;

@@ -1,0 +1,213 @@
+//! The feedforward of the muscle-driven replay: the neural input that makes each Virtual
+//! Muscle's activation stages follow the recruited forces, inverted at the integrator's own
+//! times.
+//!
+//! At `t`, for each muscle: the recruited force `F(t)` (from any [`ForceSource`]: continuous
+//! recruitment, or the forces recruited at N samples and interpolated) at the reference
+//! posture; the activation it needs, `Af(t) = (F/(F0·cos α) − F_PE)/(FL·FV)`
+//! ([`VirtualMuscle::rigid_activation`], rigid tendon); `f_eff(t) = Af⁻¹(Af, L)`
+//! ([`inverse_af`], `L_eff = L`); its first and second time derivatives by the 5-point central
+//! differences over `t ± δ, t ± 2δ` (δ = [`STENCIL_STEP`], error O(δ⁴)); then, since both
+//! stages share one `T_f` (eq. 4.18), `f_int = f_eff + T_f·ḟ_eff` and
+//! `f_env = f_int + T_f·ḟ_int` with `ḟ_int = ḟ_eff·(1 + Ṫ_f) + T_f·f̈_eff`:
+//! * fall (`ḟ_eff < 0`): `T_f = (T_f3 + T_f4·Af)/L`, `Ṫ_f = T_f4·Ȧf/L − T_f·L̇/L`, exact;
+//! * rise (`ḟ_eff ≥ 0`): `T_f = T_f1·L² + T_f2·f_env` depends on the answer; with
+//!   `Ṫ_f = 2·T_f1·L·L̇` (the `T_f2·ḟ_env` part neglected, a relative error of
+//!   `T_f·T_f2·ḟ_eff`, a few 1e-4 for swing-phase rates) the relation is a quadratic in `T_f`,
+//!   solved for the root that tends to the linear solution as `f̈_eff → 0`.
+//!
+//! A muscle is *overloaded* at `t` when its force needs `Af ≥ 1` (beyond its strength at that
+//! length and speed), `Af < 0` (less than its passive force) or a negative input (a fall faster
+//! than the fall dynamics), or the rise has no root; its input is then clipped to `[0, ∞)` and
+//! `Af` to `[0, 1)`, and the replay counts the frame.
+
+use super::*;
+use crate::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry};
+use crate::muscle::virtual_muscle::VirtualMuscle;
+use crate::muscle::virtual_muscle::activation::inverse_af;
+use crate::replay::Reference;
+use crate::replay::muscle_driven::{DriveBuffers, MuscleDrive};
+
+/// δ of the 5-point differences, s.
+pub const STENCIL_STEP: f64 = 1e-3;
+
+/// The inverted feedforward over a force source.
+pub struct InvertedDrive<'a> {
+    model: &'a Model,
+    muscles: &'a [VirtualMuscle],
+    source: Box<dyn ForceSource + 'a>,
+    reference: &'a dyn Reference,
+    ws: crate::dynamics::Workspace,
+    pw: PathWorkspace,
+    geom: MuscleGeometry,
+    q: Vec<f64>,
+    u: Vec<f64>,
+    a: Vec<f64>,
+    zeros: Vec<f64>,
+    forces: ForceBuffers,
+    /// Per stencil point (5), per muscle: f_eff, Af, L (L0), the raw Af.
+    f: [Vec<f64>; 5],
+    af: [Vec<f64>; 5],
+    l: [Vec<f64>; 5],
+    raw: Vec<f64>,
+    target: Vec<f64>,
+}
+
+impl<'a> InvertedDrive<'a> {
+    /// The drive of `muscles` (rigid tendon, one pool, no effective length: checked by the
+    /// caller) along `source`'s forces on `reference`.
+    pub fn new(
+        model: &'a Model,
+        muscles: &'a [VirtualMuscle],
+        source: Box<dyn ForceSource + 'a>,
+        reference: &'a dyn Reference,
+    ) -> Self {
+        let nv = model.nv();
+        let nm = model.muscles.len();
+        let v = || vec![0.0; nm];
+        Self {
+            model,
+            muscles,
+            source,
+            reference,
+            ws: crate::dynamics::Workspace::new(model),
+            pw: PathWorkspace::new(model),
+            geom: MuscleGeometry::new(model),
+            q: vec![0.0; nv],
+            u: vec![0.0; nv],
+            a: vec![0.0; nv],
+            zeros: vec![0.0; nv],
+            forces: ForceBuffers::new(model),
+            f: std::array::from_fn(|_| v()),
+            af: std::array::from_fn(|_| v()),
+            l: std::array::from_fn(|_| v()),
+            raw: v(),
+            target: v(),
+        }
+    }
+}
+
+impl MuscleDrive for InvertedDrive<'_> {
+    fn drive(&mut self, r: &ReferenceState<'_>, out: &mut DriveBuffers) -> Result<(), ForceError> {
+        let model = self.model;
+        let d = STENCIL_STEP;
+        for k in 0..5 {
+            let tk = r.t + (k as f64 - 2.0) * d;
+            self.reference
+                .eval(tk, &mut self.q, &mut self.u, &mut self.a);
+            self.forces.clear();
+            self.source.forces(
+                &ReferenceState {
+                    t: tk,
+                    q: &self.q,
+                    u: &self.u,
+                    udot: &self.a,
+                },
+                &mut self.forces,
+            )?;
+            if k == 2 {
+                out.actuators.copy_from_slice(&self.forces.actuators);
+                out.generalized.copy_from_slice(&self.forces.generalized);
+                self.target.copy_from_slice(&self.forces.muscles);
+            }
+            forward_kinematics(model, &mut self.ws, &self.q, &self.u, &self.zeros);
+            muscle_geometry(
+                model,
+                &self.ws,
+                &self.q,
+                &self.u,
+                &mut self.pw,
+                &mut self.geom,
+            );
+            for (m, vm) in self.muscles.iter().enumerate() {
+                let inv = vm
+                    .rigid_activation(
+                        self.geom.lengths[m],
+                        self.geom.speeds[m],
+                        self.forces.muscles[m],
+                    )
+                    .expect("the muscle-driven replay builds rigid one-pool muscles");
+                let p = &vm.composition().pools()[0].parameters;
+                let a = inv.activation.clamp(0.0, 1.0 - 1e-12);
+                if k == 2 {
+                    self.raw[m] = inv.activation;
+                }
+                self.af[k][m] = a;
+                self.l[k][m] = inv.fibre_length;
+                self.f[k][m] = inverse_af(p, a, inv.fibre_length).0;
+            }
+        }
+        let d1 = |v: &[Vec<f64>; 5], m: usize| {
+            (v[0][m] - 8.0 * v[1][m] + 8.0 * v[3][m] - v[4][m]) / (12.0 * d)
+        };
+        let d2 = |v: &[Vec<f64>; 5], m: usize| {
+            (-v[0][m] + 16.0 * v[1][m] - 30.0 * v[2][m] + 16.0 * v[3][m] - v[4][m]) / (12.0 * d * d)
+        };
+        for (m, vm) in self.muscles.iter().enumerate() {
+            let p = &vm.composition().pools()[0].parameters;
+            let (f, f1, f2) = (self.f[2][m], d1(&self.f, m), d2(&self.f, m));
+            let (a, a1) = (self.af[2][m], d1(&self.af, m));
+            let (l, l1) = (self.l[2][m], d1(&self.l, m));
+            let raw = self.raw[m];
+            let mut overloaded = !(0.0..1.0).contains(&raw);
+            let t_f = if f1 < 0.0 {
+                (p.tf3 + p.tf4 * a) / l
+            } else {
+                // f̈ T² + (B − 1/T2) T + (f + c/T2) = 0, T = c + T2·u.
+                let c = p.tf1 * l * l;
+                let b = f1 * (2.0 + 2.0 * p.tf1 * l * l1) - 1.0 / p.tf2;
+                let c0 = f + c / p.tf2;
+                let lin = -c0 / b;
+                let t = if f2.abs() * lin * lin <= 1e-12 * (b * lin).abs() {
+                    lin
+                } else {
+                    let disc = b * b - 4.0 * f2 * c0;
+                    if disc < 0.0 {
+                        overloaded = true;
+                        lin
+                    } else {
+                        // The root continuous with the linear one (b < 0 on the physical range):
+                        // T = 2·c0/(−b + √disc).
+                        2.0 * c0 / (-b + disc.sqrt())
+                    }
+                };
+                if !(t.is_finite() && t >= c) {
+                    overloaded = true;
+                    c + p.tf2 * f.max(0.0)
+                } else {
+                    t
+                }
+            };
+            let t_dot = if f1 < 0.0 {
+                p.tf4 * a1 / l - t_f * l1 / l
+            } else {
+                2.0 * p.tf1 * l * l1
+            };
+            let f_int = f + t_f * f1;
+            let mut u = f_int + t_f * (f1 * (1.0 + t_dot) + t_f * f2);
+            if f1 >= 0.0 && !overloaded {
+                // The rise root gives u = (T − c)/T2 exactly; use it (same value, no
+                // cancellation).
+                u = (t_f - p.tf1 * l * l) / p.tf2;
+            }
+            if !(u.is_finite() && u >= 0.0) {
+                overloaded = true;
+                u = u.max(0.0);
+                if !u.is_finite() {
+                    u = 0.0;
+                }
+            }
+            out.neural[m] = u;
+            out.target_force[m] = self.target[m];
+            out.target_activation[m] = a;
+            out.f_int[m] = Some(f_int);
+            out.f_eff[m] = Some(f);
+            out.overloaded[m] = overloaded;
+        }
+        Ok(())
+    }
+
+    fn max_step(&self) -> Option<f64> {
+        self.source.max_step()
+    }
+}
