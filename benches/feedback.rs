@@ -1,6 +1,10 @@
 //! Proprioceptive feedback costs: one evaluation of 18 muscles' Ia (Chen & Poppele), II
 //! (Poppele & Bouwman) and Ib (Houk & Simon) filters and rates, and a 5 s delay-differential
-//! run (`ẋ = −k·x(t − τ)` at rtol 1e-10) through the dense-output history.
+//! run (`ẋ = −k·x(t − τ)` at rtol 1e-10) through the dense-output history; and one
+//! muscle-driven swing replay with every afferent on (homonymous Ia, II and Ib loops of every
+//! muscle at the default gains and delays, feedforward from 151 recruited samples): seed
+//! setup 5 (9 muscles) and Gait10dof18musc's walk (18 muscles, its right swing window), when the
+//! reference data is present.
 
 use std::cell::RefCell;
 use std::hint::black_box;
@@ -77,5 +81,55 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+fn muscle_driven(c: &mut Criterion) {
+    use recruit::pipeline::replay::{
+        MuscleContext, MuscleDriveMode, MuscleRunOptions, default_table,
+    };
+    use recruit::replay::muscle_driven::MuscleIntegrator;
+    use recruit::setup::{StrengthChoice, read_setup};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    if !root.join("../shared/data").is_dir() {
+        eprintln!("skipped the muscle-driven benches: ../shared/data not found");
+        return;
+    }
+    for (label, file, swing) in [
+        (
+            "feedback/muscle_driven_swing_all_afferents_9_muscles",
+            "setup5.toml",
+            false,
+        ),
+        (
+            "feedback/muscle_driven_swing_all_afferents_18_muscles",
+            "gait10dof18musc-walk.toml",
+            true,
+        ),
+    ] {
+        let mut setup = read_setup(&root.join("problems").join(file)).unwrap();
+        setup.strength = StrengthChoice::VirtualMuscle;
+        if swing {
+            // The walk's muscles over the right swing (as the swing setup, all 18 muscles).
+            let sw = read_setup(&root.join("problems/gait10dof18musc-swing.toml")).unwrap();
+            setup.window = sw.window.clone();
+            setup.coordinates = sw.coordinates.clone();
+            setup.criterion = sw.criterion;
+        }
+        let ctx = MuscleContext::new(&setup, None).unwrap();
+        let table = ctx.feedback(&default_table(ctx.model())).unwrap();
+        let forces = ctx.sampled_forces(151).unwrap();
+        let opts = MuscleRunOptions {
+            drive: MuscleDriveMode::Sampled(151),
+            integrator: MuscleIntegrator::Dopri5 {
+                rtol: 1e-6,
+                atol: 1e-8,
+            },
+            feedback: Some(table),
+            free: None,
+        };
+        c.bench_function(label, |b| {
+            b.iter(|| black_box(ctx.run(&opts, Some(&forces)).unwrap().replay.metrics.max))
+        });
+    }
+}
+
+criterion_group!(benches, bench, muscle_driven);
 criterion_main!(benches);

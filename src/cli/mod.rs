@@ -2,6 +2,7 @@
 
 mod compare;
 mod emg;
+mod feedback;
 mod muscle;
 
 use anyhow::{Context, Result, bail};
@@ -107,6 +108,9 @@ enum Command {
     /// Virtual Muscle experiments on one muscle: force-frequency-length, force-velocity, passive, tendon, step response, sag and yield.
     #[command(long_about = muscle::MUSCLE_ABOUT)]
     Muscle(muscle::MuscleArgs),
+    /// Proprioceptive feedback study: muscle-driven replays with reflex loops on, off and partly on; which keep the swing within 1°.
+    #[command(long_about = feedback::FEEDBACK_ABOUT)]
+    Feedback(feedback::FeedbackArgs),
 }
 
 const SOLVE_ABOUT: &str = "\
@@ -268,6 +272,7 @@ pub fn run() -> Result<ExitCode> {
         Command::Replay(a) => replay::replay(a),
         Command::Emg(a) => emg::emg(a),
         Command::Muscle(a) => muscle::run(a),
+        Command::Feedback(a) => feedback::feedback(a),
     }
 }
 

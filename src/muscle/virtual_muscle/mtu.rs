@@ -132,6 +132,30 @@ impl VirtualMuscle {
         self
     }
 
+    /// The same muscle with the passive elements of a static strength model: `None` removes
+    /// PE1 (with its viscosity) and PE2, `Some(pe)` makes PE1 `pe` (its c1, k1, L_r1, η and
+    /// L_max) and removes PE2, so that the muscle's passive force is the one recruitment
+    /// subtracted ([`crate::muscle::strength::strength`]'s `passive`, before its clamp at 0).
+    /// A muscle-driven replay whose feedforward should reproduce recruited forces uses it: a
+    /// passive force the recruitment did not know would otherwise need a negative activation.
+    pub fn with_passive(mut self, pe: Option<crate::muscle::strength::PassiveElastic>) -> Self {
+        match pe {
+            None => {
+                self.passive.c1 = 0.0;
+                self.passive.eta = 0.0;
+            }
+            Some(pe) => {
+                self.passive.c1 = pe.c1;
+                self.passive.k1 = pe.k1;
+                self.passive.lr1 = pe.lr1;
+                self.passive.eta = pe.eta;
+                self.mtu.l_max = pe.l_max;
+            }
+        }
+        self.passive.pe2 = None;
+        self
+    }
+
     /// The same muscle with another pennation model.
     pub fn with_pennation(mut self, pennation: Pennation) -> Self {
         self.pennation = pennation;

@@ -41,6 +41,8 @@ use std::time::Instant;
 
 mod diagnose;
 mod error;
+mod feedback_study;
+mod feedback_write;
 mod figures;
 mod muscle_drive;
 mod muscle_run;
@@ -53,7 +55,12 @@ mod write;
 use diagnose::*;
 pub use diagnose::{PdCure, SweepDiagnosis};
 pub use error::SweepError;
-pub use muscle_drive::{InvertedDrive, STENCIL_STEP};
+pub use feedback_study::{
+    FeedbackStudy, FeedbackStudyOptions, ScaleAnswer, StudyRun, afferents_label, default_gain,
+    default_table, parse_afferents, run_feedback_study,
+};
+pub use feedback_write::write_feedback_study;
+pub use muscle_drive::{InvertedDrive, MAX_INPUT, STENCIL_STEP};
 pub use muscle_run::{MuscleContext, MuscleDriveMode, MuscleRunOptions};
 use options::*;
 pub use options::{

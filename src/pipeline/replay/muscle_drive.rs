@@ -14,11 +14,15 @@
 //! * rise (`ḟ_eff ≥ 0`): `T_f = T_f1·L² + T_f2·f_env` depends on the answer; with
 //!   `Ṫ_f = 2·T_f1·L·L̇` (the `T_f2·ḟ_env` part neglected, a relative error of
 //!   `T_f·T_f2·ḟ_eff`, a few 1e-4 for swing-phase rates) the relation is a quadratic in `T_f`,
-//!   solved for the root that tends to the linear solution as `f̈_eff → 0`.
+//!   solved for the root that tends to the linear solution as `f̈_eff → 0`; it has one only
+//!   while `ḟ_eff·(2 + 2·T_f1·L·L̇) < 1/T_f2`, i.e. `f_eff` cannot rise faster than about
+//!   `1/(2·T_f2)` ≈ 24 f0.5/s (seed set) whatever the input (a muscle switching on from zero
+//!   activity, where `f_eff ∝ Af^(1/n_f)` is steep, is overloaded for a few ms).
 //!
 //! A muscle is *overloaded* at `t` when its force needs `Af ≥ 1` (beyond its strength at that
 //! length and speed), `Af < 0` (less than its passive force) or a negative input (a fall faster
-//! than the fall dynamics), or the rise has no root; its input is then clipped to `[0, ∞)` and
+//! than the fall dynamics), an input above [`MAX_INPUT`], or the rise has no root; its input is
+//! then clipped to `[0, MAX_INPUT]` and
 //! `Af` to `[0, 1)`, and the replay counts the frame.
 
 use super::*;
@@ -30,6 +34,12 @@ use crate::replay::muscle_driven::{DriveBuffers, MuscleDrive};
 
 /// δ of the 5-point differences, s.
 pub const STENCIL_STEP: f64 = 1e-3;
+
+/// Largest feedforward input, f0.5: `Af(10) = 1` to double precision at every length the
+/// seed's curves allow; an inverse asking for more (a target beyond the muscle's strength, or
+/// the differences across a kink of the recruited force) is capped and the muscle counted as
+/// overloaded.
+pub const MAX_INPUT: f64 = 10.0;
 
 /// The inverted feedforward over a force source.
 pub struct InvertedDrive<'a> {
@@ -157,19 +167,15 @@ impl MuscleDrive for InvertedDrive<'_> {
                 let c = p.tf1 * l * l;
                 let b = f1 * (2.0 + 2.0 * p.tf1 * l * l1) - 1.0 / p.tf2;
                 let c0 = f + c / p.tf2;
-                let lin = -c0 / b;
-                let t = if f2.abs() * lin * lin <= 1e-12 * (b * lin).abs() {
-                    lin
+                // Physical only for b < 0 (then T = −c0/b when f̈ = 0): b ≥ 0 is a rise of
+                // f_eff faster than any input can drive (ḟ_eff above about 1/(2·T_f2)).
+                let disc = b * b - 4.0 * f2 * c0;
+                let t = if b < 0.0 && disc >= 0.0 {
+                    // The root continuous with the linear one: T = 2·c0/(−b + √disc).
+                    2.0 * c0 / (-b + disc.sqrt())
                 } else {
-                    let disc = b * b - 4.0 * f2 * c0;
-                    if disc < 0.0 {
-                        overloaded = true;
-                        lin
-                    } else {
-                        // The root continuous with the linear one (b < 0 on the physical range):
-                        // T = 2·c0/(−b + √disc).
-                        2.0 * c0 / (-b + disc.sqrt())
-                    }
+                    overloaded = true;
+                    f64::NAN
                 };
                 if !(t.is_finite() && t >= c) {
                     overloaded = true;
@@ -190,12 +196,13 @@ impl MuscleDrive for InvertedDrive<'_> {
                 // cancellation).
                 u = (t_f - p.tf1 * l * l) / p.tf2;
             }
-            if !(u.is_finite() && u >= 0.0) {
+            if !(u.is_finite() && (0.0..=MAX_INPUT).contains(&u)) {
                 overloaded = true;
-                u = u.max(0.0);
-                if !u.is_finite() {
-                    u = 0.0;
-                }
+                u = if u.is_nan() {
+                    0.0
+                } else {
+                    u.clamp(0.0, MAX_INPUT)
+                };
             }
             out.neural[m] = u;
             out.target_force[m] = self.target[m];

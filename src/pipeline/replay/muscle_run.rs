@@ -1,12 +1,14 @@
 //! The muscle-driven replay of a setup: Virtual Muscles built to match the recruitment's
 //! `strength = "virtual-muscle"` (rigid tendon at the tendon slack length, constant pennation,
-//! one fibre pool, no effective-length state), fed by the inverted feedforward
+//! one fibre pool, no effective-length state, the recruitment's passive element: none unless
+//! `[recruitment] passive` gives one), fed by the inverted feedforward
 //! ([`InvertedDrive`]) along continuous recruitment or along the forces recruited at N samples,
 //! with optional reflex loops.
 
 use super::muscle_drive::InvertedDrive;
 use super::*;
 use crate::feedback::{FeedbackSection, FeedbackSettings, MuscleStates};
+use crate::muscle::strength::PassiveElastic;
 use crate::muscle::virtual_muscle::{ActivationOptions, Pennation, Tendon, VirtualMuscle};
 use crate::replay::muscle_driven::{
     MuscleFeedback, MuscleIntegrator, MuscleReplay, MuscleReplayResult, MuscleReplaySettings,
@@ -81,7 +83,10 @@ impl MuscleContext {
         let muscles = (0..model.muscles.len())
             .map(|m| {
                 mm.build(model, m)
-                    .map(|vm| vm.with_pennation(Pennation::ConstantAngle))
+                    .map(|vm| {
+                        vm.with_pennation(Pennation::ConstantAngle)
+                            .with_passive(setup.passive.map(PassiveElastic::seed))
+                    })
                     .map_err(|e| input(format!("{}: [muscle_model] {e}", setup.path.display())))
             })
             .collect::<Result<Vec<_>, _>>()?;
@@ -127,13 +132,22 @@ impl MuscleContext {
             .map_err(|e| input(format!("[feedback] {e}")))
     }
 
-    fn recruiter(&mut self) -> Result<&Recruiter, PipelineError> {
+    /// Builds the recruiter of continuous recruitment (once), which
+    /// [`MuscleDriveMode::Continuous`] runs need.
+    pub fn prepare_continuous(&mut self) -> Result<(), PipelineError> {
         if self.recruiter.is_none() {
             let r = continuous_recruiter(&self.ctx, self.ctx.resolved.setup.criterion)
                 .map_err(|e| input(e.to_string()))?;
             self.recruiter = Some(r);
         }
-        Ok(self.recruiter.as_ref().expect("just set"))
+        Ok(())
+    }
+
+    fn continuous_source(&self) -> Result<ContinuousRecruitment<'_>, PipelineError> {
+        let r = self.recruiter.as_ref().ok_or_else(|| {
+            input("continuous recruitment: call MuscleContext::prepare_continuous first".into())
+        })?;
+        ContinuousRecruitment::new(&self.ctx, r).map_err(|e| input(e.to_string()))
     }
 
     /// The forces recruited at `n` samples, cubic spline.
@@ -148,25 +162,15 @@ impl MuscleContext {
     /// One muscle-driven replay over the window; `sampled` gives the forces of a
     /// [`MuscleDriveMode::Sampled`] drive (else they are recruited here).
     pub fn run(
-        &mut self,
+        &self,
         opts: &MuscleRunOptions,
         sampled: Option<&SampledForces>,
     ) -> Result<MuscleReplayResult, PipelineError> {
-        if matches!(opts.drive, MuscleDriveMode::Continuous) {
-            self.recruiter()?;
-        }
-        let own;
         let source: Box<dyn ForceSource + '_> = match opts.drive {
-            MuscleDriveMode::Continuous => Box::new(
-                ContinuousRecruitment::new(&self.ctx, self.recruiter.as_ref().expect("built"))
-                    .map_err(|e| input(e.to_string()))?,
-            ),
+            MuscleDriveMode::Continuous => Box::new(self.continuous_source()?),
             MuscleDriveMode::Sampled(n) => match sampled {
                 Some(s) => Box::new(s.clone()),
-                None => {
-                    own = self.sampled_forces(n)?;
-                    Box::new(own.clone())
-                }
+                None => Box::new(self.sampled_forces(n)?),
             },
         };
         let feedback = opts
@@ -197,10 +201,9 @@ impl MuscleContext {
         rtol: f64,
         atol: f64,
     ) -> Result<ReplayResult, PipelineError> {
-        self.recruiter()?;
+        self.prepare_continuous()?;
+        let mut source = self.continuous_source()?;
         let ctx = &self.ctx;
-        let mut source = ContinuousRecruitment::new(ctx, self.recruiter.as_ref().expect("built"))
-            .map_err(|e| input(e.to_string()))?;
         let settings = ReplaySettings {
             free: FreeCoordinates::Named(ctx.free_names.clone()),
             integrator: ReplayIntegrator::Dopri5 { rtol, atol },
