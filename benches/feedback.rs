@@ -109,7 +109,7 @@ fn muscle_driven(c: &mut Criterion) {
         if swing {
             // The walk's muscles over the right swing (as the swing setup, all 18 muscles).
             let sw = read_setup(&root.join("problems/gait10dof18musc-swing.toml")).unwrap();
-            setup.window = sw.window.clone();
+            setup.window = sw.window;
             setup.coordinates = sw.coordinates.clone();
             setup.criterion = sw.criterion;
         }

@@ -188,6 +188,7 @@ pub fn default_table(model: &Model) -> FeedbackSection {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_with(
     ctx: &MuscleContext,
     table: &FeedbackSettings,

@@ -517,7 +517,7 @@ impl<'m> MuscleDynamics<'m> {
             &self.layout,
             &mut self.now,
             t0,
-            &y.to_vec(),
+            y,
             reference,
             drive,
             None,

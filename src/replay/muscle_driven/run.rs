@@ -160,8 +160,7 @@ impl<'m> MuscleReplay<'m> {
                 (rtol, atol)
             }
         };
-        if !(rtol.is_finite() && rtol >= 10.0 * f64::EPSILON) || !(atol.is_finite() && atol >= 0.0)
-        {
+        if !(rtol.is_finite() && rtol >= 10.0 * f64::EPSILON && atol.is_finite() && atol >= 0.0) {
             return Err(ReplayError::InvalidSetting {
                 field: "integrator.rtol/atol",
                 value: rtol,
@@ -405,7 +404,7 @@ impl<'m> MuscleReplay<'m> {
         // Assemble.
         let nr = times.len();
         let col = |r: usize, c: usize| rows[r * width + c];
-        let q = DMatrix::from_fn(nr, nf, |r, k| col(r, k));
+        let q = DMatrix::from_fn(nr, nf, &col);
         let u = DMatrix::from_fn(nr, nf, |r, k| col(r, nf + k));
         let block = |b: usize| DMatrix::from_fn(nr, nm, |r, m| col(r, 2 * nf + b * nm + m));
         let force = block(0);
