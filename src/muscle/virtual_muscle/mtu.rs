@@ -132,6 +132,30 @@ impl VirtualMuscle {
         self
     }
 
+    /// The same muscle with the passive elements of a static strength model: `None` removes
+    /// PE1 (with its viscosity) and PE2, `Some(pe)` makes PE1 `pe` (its c1, k1, L_r1, η and
+    /// L_max) and removes PE2, so that the muscle's passive force is the one recruitment
+    /// subtracted ([`crate::muscle::strength::strength`]'s `passive`, before its clamp at 0).
+    /// A muscle-driven replay whose feedforward should reproduce recruited forces uses it: a
+    /// passive force the recruitment did not know would otherwise need a negative activation.
+    pub fn with_passive(mut self, pe: Option<crate::muscle::strength::PassiveElastic>) -> Self {
+        match pe {
+            None => {
+                self.passive.c1 = 0.0;
+                self.passive.eta = 0.0;
+            }
+            Some(pe) => {
+                self.passive.c1 = pe.c1;
+                self.passive.k1 = pe.k1;
+                self.passive.lr1 = pe.lr1;
+                self.passive.eta = pe.eta;
+                self.mtu.l_max = pe.l_max;
+            }
+        }
+        self.passive.pe2 = None;
+        self
+    }
+
     /// The same muscle with another pennation model.
     pub fn with_pennation(mut self, pennation: Pennation) -> Self {
         self.pennation = pennation;
@@ -277,6 +301,33 @@ impl VirtualMuscle {
             passive,
             activation,
         }
+    }
+
+    /// The rigid-tendon inverse of the force: at MTU length `l_mt` (m) and speed `v_mt` (m/s),
+    /// the activation `Af` at which the tendon force is `force` (N),
+    /// `Af = (force/(F0·cos α) − F_PE)/(FL·FV)` with the passive elements at the same fibre
+    /// length and speed. Only for a rigid tendon and one fibre pool (a muscle-driven replay's
+    /// feedforward inverts its activation stages along this `Af`); `None` otherwise.
+    pub fn rigid_activation(&self, l_mt: f64, v_mt: f64, force: f64) -> Option<RigidInverse> {
+        if self.tendon != Tendon::Rigid || self.composition.pools().len() != 1 {
+            return None;
+        }
+        let l0 = self.mtu.optimal_fiber_length;
+        let a0 = self.mtu.pennation_angle;
+        let x = ((l_mt - self.mtu.tendon_length_at_f0) / l0).max(1e-6);
+        let l = self.pennation.fibre_length(a0, x);
+        let v = self.pennation.fibre_speed(a0, x, v_mt / l0);
+        let cos = self.pennation.cos(a0, l).max(1e-3);
+        let p = &self.composition.pools()[0].parameters;
+        let unit = elements::force_length(p, l) * elements::force_velocity(p, v, l);
+        let passive =
+            elements::pe1(&self.passive, l, v, self.mtu.l_max) + elements::pe2(&self.passive, l);
+        let af = (force / (self.mtu.max_isometric_force * cos) - passive) / unit;
+        Some(RigidInverse {
+            activation: af,
+            fibre_length: l,
+            fibre_velocity: v,
+        })
     }
 
     /// The fibre velocity V (L0/s) at which the fibre force equals `target` (F0): safeguarded
@@ -429,6 +480,17 @@ impl VirtualMuscle {
             }
         }
     }
+}
+
+/// What [`VirtualMuscle::rigid_activation`] returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidInverse {
+    /// The activation `Af` the force needs (outside `[0, 1)` when no activation can give it).
+    pub activation: f64,
+    /// Fibre length, L0.
+    pub fibre_length: f64,
+    /// Fibre velocity, L0/s (lengthening positive).
+    pub fibre_velocity: f64,
 }
 
 /// Most fibre pools a muscle may have (a fixed bound so that evaluations do not allocate).
