@@ -173,6 +173,20 @@ fn loads(path: &Path, l: &LoadsSection) -> Result<LoadsChoice, SetupError> {
 /// `[window]`: a gait phase, start/end times or the whole motion, and the sample count.
 fn window(path: &Path, w: &WindowSection) -> Result<WindowChoice, SetupError> {
     let threshold_n = positive(path, w.threshold_n.unwrap_or(20.0), "window", "threshold_n")?;
+    // Checked whatever the window: a misspelt side is an error even where it is not used.
+    let side = match w.side.as_deref().unwrap_or("right") {
+        "right" | "r" => Side::Right,
+        "left" | "l" => Side::Left,
+        other => {
+            return Err(invalid(
+                path,
+                "window",
+                "side",
+                other,
+                "expected right or left",
+            ));
+        }
+    };
     let window = match (&w.phase, w.start, w.end) {
         (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
             return Err(invalid(
@@ -202,19 +216,6 @@ fn window(path: &Path, w: &WindowSection) -> Result<WindowChoice, SetupError> {
             if p == "all" {
                 WindowChoice::All
             } else {
-                let side = match w.side.as_deref().unwrap_or("right") {
-                    "right" | "r" => Side::Right,
-                    "left" | "l" => Side::Left,
-                    other => {
-                        return Err(invalid(
-                            path,
-                            "window",
-                            "side",
-                            other,
-                            "expected right or left",
-                        ));
-                    }
-                };
                 WindowChoice::Phase {
                     phase,
                     side,

@@ -256,3 +256,21 @@ fn solve_takes_the_overrides_on_its_command_line() {
         assert!(text(&o).contains(want), "{args:?}: {}", text(&o));
     }
 }
+
+/// A misspelt side is refused even where the window does not use it (phase `all`, or times):
+/// it used to be accepted silently there.
+#[test]
+fn a_misspelt_side_is_refused_whatever_the_window() {
+    for phase in [("window.phase", "all"), ("window.phase", "swing")] {
+        let e = with(&[
+            (phase.0, phase.1, "--phase"),
+            ("window.side", "middle", "--set"),
+        ])
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("side") && e.contains("middle") && e.contains("right or left"),
+            "{phase:?}: {e}"
+        );
+    }
+}
