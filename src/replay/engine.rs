@@ -532,7 +532,7 @@ impl<'m> Replay<'m> {
                         };
                         (status, outcome.stats)
                     }
-                    Err(e) => (self.status_from_error(e), Stats::default()),
+                    Err(e) => (status_from_error(e), Stats::default()),
                 };
                 (status, stats, crossings)
             }
@@ -567,7 +567,7 @@ impl<'m> Replay<'m> {
                         t0 + (k + 1) as f64 * h
                     };
                     if let Err(e) = integ.step(&mut system, t, &mut y, t_next - t) {
-                        status = self.status_from_error(e);
+                        status = status_from_error(e);
                         break;
                     }
                     let err = self.max_error(reference, t_next, &y);
@@ -697,23 +697,24 @@ impl<'m> Replay<'m> {
         }
         best.map(|(j, _)| self.model.coordinates[j].name.clone())
     }
+}
 
-    fn status_from_error(&self, e: IntegratorError) -> ReplayStatus {
-        match e {
-            IntegratorError::MaxSteps { t, .. } => ReplayStatus::StepLimit { t },
-            IntegratorError::Rhs { t, message } => ReplayStatus::Failed { t, message },
-            IntegratorError::NonFinite { t, .. } | IntegratorError::StepSizeUnderflow { t, .. } => {
-                ReplayStatus::Diverged {
-                    t,
-                    coordinate: None,
-                    message: e.to_string(),
-                }
+/// How an integrator error ends a replay (shared by the force- and muscle-driven replays).
+pub(crate) fn status_from_error(e: IntegratorError) -> ReplayStatus {
+    match e {
+        IntegratorError::MaxSteps { t, .. } => ReplayStatus::StepLimit { t },
+        IntegratorError::Rhs { t, message } => ReplayStatus::Failed { t, message },
+        IntegratorError::NonFinite { t, .. } | IntegratorError::StepSizeUnderflow { t, .. } => {
+            ReplayStatus::Diverged {
+                t,
+                coordinate: None,
+                message: e.to_string(),
             }
-            other => ReplayStatus::Failed {
-                t: f64::NAN,
-                message: other.to_string(),
-            },
         }
+        other => ReplayStatus::Failed {
+            t: f64::NAN,
+            message: other.to_string(),
+        },
     }
 }
 

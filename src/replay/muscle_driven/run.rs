@@ -6,7 +6,7 @@ use super::dynamics::{Layout, MuscleDynamics, MuscleSystem};
 use super::{DriveBuffers, MuscleDrive, MuscleFeedback};
 use crate::model::Model;
 use crate::muscle::virtual_muscle::VirtualMuscle;
-use crate::replay::engine::error_metrics;
+use crate::replay::engine::{error_metrics, status_from_error};
 use crate::replay::error::ReplayError;
 use crate::replay::integrator::{
     DelayIntegrator, DelayRodas4, DenseHistory, Dopri5Settings, IntegratorError, Rodas4Settings,
@@ -467,23 +467,5 @@ impl<'m> MuscleReplay<'m> {
             overloaded_muscle,
             feedback_share,
         })
-    }
-}
-
-fn status_from_error(e: IntegratorError) -> ReplayStatus {
-    match e {
-        IntegratorError::MaxSteps { t, .. } => ReplayStatus::StepLimit { t },
-        IntegratorError::Rhs { t, message } => ReplayStatus::Failed { t, message },
-        IntegratorError::NonFinite { t, .. } | IntegratorError::StepSizeUnderflow { t, .. } => {
-            ReplayStatus::Diverged {
-                t,
-                coordinate: None,
-                message: e.to_string(),
-            }
-        }
-        other => ReplayStatus::Failed {
-            t: f64::NAN,
-            message: other.to_string(),
-        },
     }
 }
