@@ -6,11 +6,16 @@ use recruit::motion::Butterworth;
 use std::f64::consts::PI;
 
 const FS: f64 = 2000.0;
-const CARRIER: f64 = 100.0;
+/// Not a divisor of the sampling rate: at 100 Hz (20 samples a period, one of them on each zero
+/// crossing) the sampled rectified sine averages cot(π/20)/10 = 0.6314, not 2/π = 0.6366 (its
+/// 20th harmonic aliases onto DC), which is 0.8 % below the continuous-time value this test
+/// derives. At 110 Hz the sample phases cycle through 200 equally spaced values every 0.1 s and
+/// the sampled mean is 2/π to 3e-5.
+const CARRIER: f64 = 110.0;
 const FM: f64 = 2.0;
 const DEPTH: f64 = 0.5;
 
-/// A 100 Hz carrier amplitude-modulated at 2 Hz: x = (1 + 0.5 sin 2π·2t) sin 2π·100t.
+/// A 110 Hz carrier amplitude-modulated at 2 Hz: x = (1 + 0.5 sin 2π·2t) sin 2π·110t.
 fn burst(n: usize) -> (Vec<f64>, Vec<f64>) {
     let t: Vec<f64> = (0..n).map(|k| k as f64 / FS).collect();
     let x = t
@@ -39,7 +44,6 @@ fn magnitude_phase((re, im): (f64, f64)) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "open: the zero-lag envelope mean is 0.6265 where the test derives 0.6317 (0.8 %, about one extra high-pass gain factor at 100 Hz); the test or the zero-lag high-pass is wrong, not yet found (README, EMG section)"]
 fn envelope_amplitude_and_phase_follow_the_filter_response() {
     let n = 8000; // 4 s: 8 modulation periods
     let (t, x) = burst(n);
@@ -55,7 +59,7 @@ fn envelope_amplitude_and_phase_follow_the_filter_response() {
         let c = p.process("synthetic", "burst", "X", &t, &x).unwrap();
         let hp = highpass(2, 30.0, dt);
         let lp = Butterworth::lowpass(2, 6.0, dt).unwrap();
-        // The high-pass acts on the carrier and its sidebands at 100 ∓ 2 Hz: the envelope keeps
+        // The high-pass acts on the carrier and its sidebands at 110 ∓ 2 Hz: the envelope keeps
         // the carrier's gain g0, its modulation is scaled by (g₊ + g₋)/(2 g0) and delayed by
         // (φ₊ − φ₋)/2; then the envelope low-pass acts on the 2 Hz modulation.
         let (g0, _) = magnitude_phase(response(&hp, CARRIER, dt));
