@@ -2,8 +2,9 @@
 
 use anyhow::{Result, anyhow};
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
 use recruit::pipeline::replay::{
-    FeedbackStudyOptions, parse_afferents, run_feedback_study, write_feedback_study,
+    FeedbackStudyOptions, parse_afferents, run_feedback_study_with, write_feedback_study,
 };
 use recruit::setup::StrengthChoice;
 use std::path::PathBuf;
@@ -53,6 +54,10 @@ pub(crate) struct FeedbackArgs {
     /// Sample count of the feedforward's recruitment.
     #[arg(long, default_value_t = 51)]
     samples: usize,
+    /// Step budget of each run: a run that needs more integrator steps stops there, is
+    /// reported with status step-limit and counts as not stable.
+    #[arg(long, default_value_t = FeedbackStudyOptions::default().max_steps)]
+    max_steps: usize,
 }
 
 fn delay_factor(s: &str) -> Result<f64> {
@@ -93,14 +98,19 @@ pub(crate) fn feedback(a: FeedbackArgs) -> Result<ExitCode> {
         scales: a.scale.clone(),
         delays,
         samples: a.samples,
+        max_steps: a.max_steps,
         ..FeedbackStudyOptions::default()
     };
+    let bar = ProgressBar::new(0).with_style(
+        ProgressStyle::with_template("{spinner} [{elapsed}] {bar:30} {pos}/{len} runs (at most)")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("out/feedback-{}", setup.name)));
     let (study, files) = super::in_run_dir(&out, "recruit feedback", |dir| {
-        let study = run_feedback_study(&setup, &opts)?;
+        let study = run_feedback_study_with(&setup, &opts, &bar)?;
         let files = write_feedback_study(&study, dir)?;
         Ok((study, files))
     })?;

@@ -20,6 +20,7 @@ use super::*;
 use crate::feedback::{AfferentKind, FeedbackSection, FeedbackSettings, ReflexEntry};
 use crate::replay::ONE_DEGREE;
 use crate::replay::muscle_driven::{MuscleIntegrator, MuscleReplayResult};
+use indicatif::ProgressBar;
 
 /// Scale-1 gain of a homonymous loop of `kind`, f0.5 per imp/s (see the module docs).
 pub fn default_gain(kind: AfferentKind) -> f64 {
@@ -49,6 +50,9 @@ pub struct FeedbackStudyOptions {
     pub bisection_steps: usize,
     /// Integrator (default Dopri5, rtol 1e-6, atol 1e-8).
     pub integrator: MuscleIntegrator,
+    /// Step budget of one run (default 20 000): a run that needs more stops with a step-limit
+    /// status and counts as not stable, so that one run cannot hold up the study.
+    pub max_steps: usize,
 }
 
 impl Default for FeedbackStudyOptions {
@@ -73,6 +77,7 @@ impl Default for FeedbackStudyOptions {
                 rtol: 1e-6,
                 atol: 1e-8,
             },
+            max_steps: 20_000,
         }
     }
 }
@@ -197,31 +202,60 @@ fn run_with(
     afferents: &[AfferentKind],
     scale: f64,
     delays: &(String, f64),
-    integrator: MuscleIntegrator,
+    study: &FeedbackStudyOptions,
+    progress: &ProgressBar,
 ) -> StudyRun {
     let feedback = (!afferents.is_empty() && scale > 0.0)
         .then(|| table.restricted(afferents, scale, delays.1));
     let opts = MuscleRunOptions {
         drive: MuscleDriveMode::Sampled(samples),
-        integrator,
+        integrator: study.integrator,
         feedback,
         free: None,
+        max_steps: study.max_steps,
     };
-    StudyRun {
+    let run = StudyRun {
         afferents: afferents_label(afferents),
         scale,
         delays: delays.0.clone(),
         samples,
         result: ctx.run(&opts, Some(forces)).map_err(|e| e.to_string()),
-    }
+    };
+    progress.inc(1);
+    run
 }
 
-/// Runs the study on `setup` (`strength = "virtual-muscle"`).
+/// The most runs a study of `opts` makes: the table, every combination's scan and bisection,
+/// and the seed's sample counts with and without the first passing combination.
+pub fn planned_runs(opts: &FeedbackStudyOptions) -> usize {
+    let combos = opts.afferents.iter().filter(|a| !a.is_empty()).count();
+    opts.afferents.len() * opts.scales.len() * opts.delays.len()
+        + combos * (opts.scan.len() + opts.bisection_steps)
+        + 2 * opts.seed_samples.len()
+}
+
+/// Runs the study on `setup` (`strength = "virtual-muscle"`) without progress output.
 pub fn run_feedback_study(
     setup: &Setup,
     opts: &FeedbackStudyOptions,
 ) -> Result<FeedbackStudy, PipelineError> {
+    run_feedback_study_with(setup, opts, &ProgressBar::hidden())
+}
+
+/// Runs the study, advancing `progress` by one per finished run (its length is set here to
+/// [`planned_runs`], an upper bound: bisection stops when no bracket is found).
+pub fn run_feedback_study_with(
+    setup: &Setup,
+    opts: &FeedbackStudyOptions,
+    progress: &ProgressBar,
+) -> Result<FeedbackStudy, PipelineError> {
     let start = Instant::now();
+    if opts.max_steps == 0 {
+        return Err(input(
+            "feedback: max_steps = 0: a run needs a positive step budget (default 20 000)".into(),
+        ));
+    }
+    progress.set_length(planned_runs(opts) as u64);
     for &s in opts.scales.iter().chain(&opts.scan) {
         if !(s.is_finite() && s >= 0.0) {
             return Err(input(format!(
@@ -273,7 +307,8 @@ pub fn run_feedback_study(
                 a,
                 *s,
                 d,
-                opts.integrator,
+                opts,
+                progress,
             )
         })
         .collect();
@@ -293,7 +328,8 @@ pub fn run_feedback_study(
                         a,
                         s,
                         &default_delay,
-                        opts.integrator,
+                        opts,
+                        progress,
                     )
                 })
                 .collect()
@@ -319,7 +355,8 @@ pub fn run_feedback_study(
                         a,
                         mid,
                         &default_delay,
-                        opts.integrator,
+                        opts,
+                        progress,
                     );
                     if r.within_1deg() {
                         hi = mid;
@@ -371,10 +408,12 @@ pub fn run_feedback_study(
                 a,
                 *s,
                 &default_delay,
-                opts.integrator,
+                opts,
+                progress,
             )
         })
         .collect();
+    progress.finish_and_clear();
     Ok(FeedbackStudy {
         setup_name: setup.name.clone(),
         free_names: ctx.free_names().to_vec(),

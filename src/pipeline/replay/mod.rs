@@ -57,10 +57,10 @@ pub use diagnose::{PdCure, SweepDiagnosis};
 pub use error::SweepError;
 pub use feedback_study::{
     FeedbackStudy, FeedbackStudyOptions, ScaleAnswer, StudyRun, afferents_label, default_gain,
-    default_table, parse_afferents, run_feedback_study,
+    default_table, parse_afferents, planned_runs, run_feedback_study, run_feedback_study_with,
 };
 pub use feedback_write::write_feedback_study;
-pub use muscle_drive::{InvertedDrive, MAX_INPUT, STENCIL_STEP};
+pub use muscle_drive::{InvertedDrive, MAX_INPUT, OFF_ACTIVATION, STENCIL_STEP};
 pub use muscle_run::{MuscleContext, MuscleDriveMode, MuscleRunOptions};
 use options::*;
 pub use options::{

@@ -24,6 +24,14 @@
 //! than the fall dynamics), an input above [`MAX_INPUT`], or the rise has no root; its input is
 //! then clipped to `[0, MAX_INPUT]` and
 //! `Af` to `[0, 1)`, and the replay counts the frame.
+//!
+//! A muscle whose target activation is below [`OFF_ACTIVATION`] in magnitude is *off*: its
+//! input is 0 and it is not overloaded. Interpolated recruited forces of a muscle the
+//! recruitment leaves at zero wiggle around 0 by a few mN (a cubic spline through zeros and
+//! the neighbouring onsets), and since `f_eff ∝ Af^(1/n_f)` near 0 every such wiggle was an
+//! onset with an unbounded rate: the inverse switched between 0 and [`MAX_INPUT`] within a
+//! millisecond, forces of several hundred newtons appeared where the target was 1e-3 N, and
+//! the integrator's steps collapsed (the 200 000-step limit on setup 5).
 
 use super::*;
 use crate::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry};
@@ -40,6 +48,11 @@ pub const STENCIL_STEP: f64 = 1e-3;
 /// the differences across a kink of the recruited force) is capped and the muscle counted as
 /// overloaded.
 pub const MAX_INPUT: f64 = 10.0;
+
+/// Target activations below this magnitude are treated as zero (the muscle is off; see the
+/// module docs): 1e-4 of the muscle's strength at that length and speed, below any force a
+/// recruitment or an experiment resolves.
+pub const OFF_ACTIVATION: f64 = 1e-4;
 
 /// The inverted feedforward over a force source.
 pub struct InvertedDrive<'a> {
@@ -159,6 +172,15 @@ impl MuscleDrive for InvertedDrive<'_> {
             let (a, a1) = (self.af[2][m], d1(&self.af, m));
             let (l, l1) = (self.l[2][m], d1(&self.l, m));
             let raw = self.raw[m];
+            if raw.abs() < OFF_ACTIVATION {
+                out.neural[m] = 0.0;
+                out.target_force[m] = self.target[m];
+                out.target_activation[m] = raw.max(0.0);
+                out.f_int[m] = Some(0.0);
+                out.f_eff[m] = Some(0.0);
+                out.overloaded[m] = false;
+                continue;
+            }
             let mut overloaded = !(0.0..1.0).contains(&raw);
             let t_f = if f1 < 0.0 {
                 (p.tf3 + p.tf4 * a) / l

@@ -35,6 +35,9 @@ pub struct MuscleRunOptions {
     pub feedback: Option<FeedbackSettings>,
     /// Free coordinates (default the setup's balanced coordinates).
     pub free: Option<Vec<String>>,
+    /// Most integrator steps before the run stops with a step-limit status (default 200 000,
+    /// the force-driven replay's).
+    pub max_steps: usize,
 }
 
 impl Default for MuscleRunOptions {
@@ -44,6 +47,7 @@ impl Default for MuscleRunOptions {
             integrator: MuscleIntegrator::default(),
             feedback: None,
             free: None,
+            max_steps: MuscleReplaySettings::default().max_steps,
         }
     }
 }
@@ -182,6 +186,7 @@ impl MuscleContext {
         let settings = MuscleReplaySettings {
             free: FreeCoordinates::Named(self.ctx.free_names.clone()),
             integrator: opts.integrator,
+            max_steps: opts.max_steps,
             ..MuscleReplaySettings::default()
         };
         let model = self.ctx.model();

@@ -150,3 +150,51 @@ fn gait_swing_muscle_driven_without_feedback_equals_force_driven() {
     let f = check("gait10dof18musc-swing.toml", MuscleIntegrator::default());
     assert_exact_prefix("gait swing", &f);
 }
+
+/// A muscle the recruitment leaves at zero is not driven: its interpolated recruited force
+/// wiggles around 0 by a few mN, and before the drive treated activations below
+/// `OFF_ACTIVATION` as off, each wiggle was inverted as an onset (input switching between 0 and
+/// `MAX_INPUT` within a millisecond; the gastrocnemius of setup 5 pulled 824 N where its target
+/// was 8e-4 N). Seed setup 5 (no shared data needed), forces recruited at 51 samples, the first
+/// 4000 steps.
+#[test]
+fn a_muscle_recruited_at_zero_gets_no_input_and_no_force() {
+    use recruit::pipeline::replay::{MuscleDriveMode, OFF_ACTIVATION};
+    let ctx = MuscleContext::new(&setup("setup5.toml"), None).unwrap();
+    let sampled = ctx.sampled_forces(51).unwrap();
+    let opts = MuscleRunOptions {
+        drive: MuscleDriveMode::Sampled(51),
+        integrator: MuscleIntegrator::Dopri5 {
+            rtol: 1e-6,
+            atol: 1e-8,
+        },
+        max_steps: 4000,
+        ..MuscleRunOptions::default()
+    };
+    let md = ctx.run(&opts, Some(&sampled)).unwrap();
+    let nr = md.replay.times.len();
+    assert!(nr > 50, "only {nr} frames recorded");
+    let mut idle = 0;
+    for (m, muscle) in ctx.model().muscles.iter().enumerate() {
+        let f0 = muscle.max_isometric_force;
+        let peak_target = (0..nr)
+            .map(|r| md.target_force[(r, m)].abs())
+            .fold(0.0, f64::max);
+        if peak_target >= OFF_ACTIVATION * f0 * 1e-2 {
+            continue;
+        }
+        idle += 1;
+        for r in 0..nr {
+            assert_eq!(md.feedforward[(r, m)], 0.0, "{} at frame {r}", muscle.name);
+            assert!(
+                md.force[(r, m)] <= 1e-6 * f0,
+                "{} pulls {} N at t = {} where its target is at most {peak_target} N",
+                muscle.name,
+                md.force[(r, m)],
+                md.replay.times[r]
+            );
+            assert!(!md.overloaded_muscle[(r, m)], "{} at frame {r}", muscle.name);
+        }
+    }
+    assert!(idle >= 1, "no muscle stays at zero over the frames: the test checks nothing");
+}
