@@ -35,7 +35,10 @@ pub use error::EmgError;
 pub use filter::{Pass, highpass, response, run as run_filter};
 pub use grid::{FactorAxis, GridResult, Problem, run_grid};
 pub use heatmap::{HeatMap, render_heatmap};
-pub use model::{ForceModel, NeuralInput, NeuralModel, SimulationBuffers, add_muscle_curve};
+pub use model::{
+    ForceModel, MuscleRun, NeuralInput, NeuralModel, SimulationBuffers, add_muscle_curve,
+    muscle_force,
+};
 pub use nelder_mead::{NelderMeadResult, NelderMeadSettings, nelder_mead};
 pub use neural::NeuralActivation;
 pub use output::write_outputs;

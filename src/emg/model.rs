@@ -25,16 +25,20 @@ pub trait ForceModel: Sync {
     /// A short description for summaries, e.g. `virtual-muscle (seed parameters)`.
     fn describe(&self) -> String;
 
-    /// Writes the tendon force (N) of `drive` at every analysis sample (interval `dt`, s) for
-    /// `input` into `force` (same length as the drive's curves). The simulation starts at
-    /// the first sample.
-    fn tendon_force(
-        &self,
-        drive: &MuscleDrive,
-        dt: f64,
-        input: NeuralInput<'_>,
-        force: &mut [f64],
-    ) -> Result<(), EmgError>;
+    /// Writes the tendon force (N) of `run.drive` at every analysis sample into `force` (same
+    /// length as the drive's curves). The simulation starts at the first sample.
+    fn tendon_force(&self, run: &MuscleRun<'_>, force: &mut [f64]) -> Result<(), EmgError>;
+}
+
+/// One muscle simulation's inputs: the muscle, its neural input and the analysis interval.
+#[derive(Clone, Copy, Debug)]
+pub struct MuscleRun<'a> {
+    /// The muscle's parameters and kinematics on the analysis time base.
+    pub drive: &'a MuscleDrive,
+    /// Analysis interval, s.
+    pub dt: f64,
+    /// The neural input at every analysis sample.
+    pub input: NeuralInput<'a>,
 }
 
 /// How EMG becomes a neural input.
@@ -51,7 +55,36 @@ pub enum NeuralModel {
 #[derive(Clone, Debug, Default)]
 pub struct SimulationBuffers {
     input: Vec<f64>,
+    activation: Vec<f64>,
     force: Vec<f64>,
+}
+
+/// Simulates `drive` with `factor` (EMG × factor through `neural`) and returns its tendon
+/// force (N) at every analysis sample, held in `buffers`.
+pub fn muscle_force<'b>(
+    model: &dyn ForceModel,
+    neural: &NeuralModel,
+    drive: &MuscleDrive,
+    dt: f64,
+    factor: f64,
+    buffers: &'b mut SimulationBuffers,
+) -> Result<&'b [f64], EmgError> {
+    let n = drive.excitation.len();
+    buffers.input.clear();
+    buffers
+        .input
+        .extend(drive.excitation.iter().map(|e| factor * e));
+    buffers.force.resize(n, 0.0);
+    let input = match neural {
+        NeuralModel::Linear => NeuralInput::Frequency(&buffers.input),
+        NeuralModel::Ceinms(na) => {
+            buffers.activation.resize(n, 0.0);
+            na.run(&buffers.input, &mut buffers.activation);
+            NeuralInput::Activation(&buffers.activation)
+        }
+    };
+    model.tendon_force(&MuscleRun { drive, dt, input }, &mut buffers.force)?;
+    Ok(&buffers.force)
 }
 
 /// Simulates `drive` with `factor` and adds its weighted force (1 for a force target, r_m(t)
@@ -67,35 +100,9 @@ pub fn add_muscle_curve(
     buffers: &mut SimulationBuffers,
     curve: &mut [f64],
 ) -> Result<(), EmgError> {
-    let n = drive.excitation.len();
-    buffers.input.clear();
-    buffers
-        .input
-        .extend(drive.excitation.iter().map(|e| factor * e));
-    buffers.force.resize(n, 0.0);
-    match neural {
-        NeuralModel::Linear => {
-            model.tendon_force(
-                drive,
-                dt,
-                NeuralInput::Frequency(&buffers.input),
-                &mut buffers.force,
-            )?;
-        }
-        NeuralModel::Ceinms(na) => {
-            let e = std::mem::take(&mut buffers.input);
-            buffers.input.resize(n, 0.0);
-            na.run(&e, &mut buffers.input);
-            model.tendon_force(
-                drive,
-                dt,
-                NeuralInput::Activation(&buffers.input),
-                &mut buffers.force,
-            )?;
-        }
-    }
-    for k in 0..n {
-        curve[k] += target.weight(drive, k) * buffers.force[k];
+    let force = muscle_force(model, neural, drive, dt, factor, buffers)?;
+    for (k, (c, f)) in curve.iter_mut().zip(force).enumerate() {
+        *c += target.weight(drive, k) * f;
     }
     Ok(())
 }

@@ -8,6 +8,7 @@ use super::error::EmgError;
 use super::heatmap::{HeatMap, render_heatmap};
 use super::pipeline::{EmgRun, Prepared};
 use super::setup::EmgSetup;
+use super::tables::Target;
 use crate::report::plot::{Figure, Panel, Series, render_png, render_svg};
 use serde_json::json;
 use std::io::Write;
@@ -109,12 +110,7 @@ pub fn write_outputs(
                     x_label: "time, s".into(),
                     y_label: unit.to_string(),
                     series: vec![
-                        Series::new(
-                            "target",
-                            t.clone(),
-                            prepared.main.target.cost.values.clone(),
-                        )
-                        .colour((0, 114, 178)),
+                        target_series(&prepared.main.target).colour((0, 114, 178)),
                         Series::new("predicted", t.clone(), g.best_curves[c].clone())
                             .colour((0, 158, 115)),
                         Series::new(a0.name.clone(), t.clone(), g.best_parts[c][0].clone())
@@ -147,11 +143,7 @@ pub fn write_outputs(
                 x_label: "time, s".into(),
                 y_label: unit.to_string(),
                 series: vec![
-                    Series::new(
-                        "target",
-                        t.clone(),
-                        prepared.main.target.cost.values.clone(),
-                    ),
+                    target_series(&prepared.main.target),
                     Series::new("calibrated", t.clone(), cal.result.curve.clone()),
                 ],
                 ..Default::default()
@@ -165,11 +157,7 @@ pub fn write_outputs(
                     x_label: "time, s".into(),
                     y_label: unit.to_string(),
                     series: vec![
-                        Series::new(
-                            "target",
-                            h.target.time.clone(),
-                            h.target.cost.values.clone(),
-                        ),
+                        target_series(&h.target),
                         Series::new("calibrated", h.target.time.clone(), curve.clone()),
                     ],
                     ..Default::default()
@@ -192,6 +180,11 @@ pub fn write_outputs(
     .map_err(|e| io(&path, e))?;
     files.push("emg_summary.json".into());
     Ok(files)
+}
+
+/// The target's curve as a plot series labelled `target`.
+fn target_series(target: &Target) -> Series {
+    Series::new("target", target.time.clone(), target.cost.values.clone())
 }
 
 /// Factor values printed on the 0.1 lattice without round-off noise.

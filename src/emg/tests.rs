@@ -9,15 +9,9 @@ impl ForceModel for Stub {
     fn describe(&self) -> String {
         "stub".into()
     }
-    fn tendon_force(
-        &self,
-        drive: &MuscleDrive,
-        _dt: f64,
-        input: NeuralInput<'_>,
-        force: &mut [f64],
-    ) -> Result<(), EmgError> {
-        let f0 = drive.parameters.max_isometric_force;
-        match input {
+    fn tendon_force(&self, run: &MuscleRun<'_>, force: &mut [f64]) -> Result<(), EmgError> {
+        let f0 = run.drive.parameters.max_isometric_force;
+        match run.input {
             NeuralInput::Frequency(f) => {
                 for (o, v) in force.iter_mut().zip(f) {
                     *o = f0 * v / (1.0 + v);
@@ -99,6 +93,17 @@ fn setup_at(s: f64, g: f64) -> (Vec<MuscleDrive>, Target, [FactorAxis; 2]) {
     (drives, target, axes)
 }
 
+/// The grid problem of `drives` and `target` on the stub muscle, linear neural model, 1 kHz.
+fn problem<'a>(drives: &'a [MuscleDrive], target: &'a Target) -> Problem<'a> {
+    Problem {
+        model: &Stub,
+        neural: NeuralModel::Linear,
+        drives,
+        target,
+        dt: 1e-3,
+    }
+}
+
 /// Off the 0.1 lattice.
 fn setup() -> (Vec<MuscleDrive>, Target, [FactorAxis; 2]) {
     setup_at(2.03, 7.07)
@@ -107,13 +112,7 @@ fn setup() -> (Vec<MuscleDrive>, Target, [FactorAxis; 2]) {
 #[test]
 fn grid_finds_a_lattice_target_exactly_and_counts_simulations() {
     let (drives, target, axes) = setup_at(2.0, 7.0);
-    let p = Problem {
-        model: &Stub,
-        neural: NeuralModel::Linear,
-        drives: &drives,
-        target: &target,
-        dt: 1e-3,
-    };
+    let p = problem(&drives, &target);
     let g = run_grid(&p, &axes).unwrap();
     assert_eq!(g.curves, 15_000);
     assert_eq!(g.simulations, 60 + 2 * 250);
@@ -140,13 +139,7 @@ fn grid_finds_a_lattice_target_exactly_and_counts_simulations() {
 #[test]
 fn grid_is_independent_of_the_thread_count() {
     let (drives, target, axes) = setup();
-    let p = Problem {
-        model: &Stub,
-        neural: NeuralModel::Linear,
-        drives: &drives,
-        target: &target,
-        dt: 1e-3,
-    };
+    let p = problem(&drives, &target);
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -162,13 +155,7 @@ fn grid_is_independent_of_the_thread_count() {
 #[test]
 fn calibration_beats_the_grid_with_ten_times_fewer_curves() {
     let (drives, target, axes) = setup();
-    let p = Problem {
-        model: &Stub,
-        neural: NeuralModel::Linear,
-        drives: &drives,
-        target: &target,
-        dt: 1e-3,
-    };
+    let p = problem(&drives, &target);
     let g = run_grid(&p, &axes).unwrap();
     for c in [Cost::Absolute, Cost::Squared] {
         let s = CalibrationSettings {

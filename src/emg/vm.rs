@@ -17,7 +17,7 @@
 //! activation dynamics are counted twice. The inverse uses the first fibre pool's parameters.
 
 use super::error::EmgError;
-use super::model::{ForceModel, NeuralInput};
+use super::model::{ForceModel, MuscleRun, NeuralInput};
 use super::setup::EmgSetup;
 use super::tables::MuscleDrive;
 use crate::muscle::virtual_muscle::{
@@ -86,13 +86,8 @@ impl ForceModel for VirtualMuscleModel {
         )
     }
 
-    fn tendon_force(
-        &self,
-        drive: &MuscleDrive,
-        dt: f64,
-        input: NeuralInput<'_>,
-        force: &mut [f64],
-    ) -> Result<(), EmgError> {
+    fn tendon_force(&self, run: &MuscleRun<'_>, force: &mut [f64]) -> Result<(), EmgError> {
+        let MuscleRun { drive, dt, input } = *run;
         let name = &drive.parameters.name;
         let vm = self.muscle(drive)?;
         let n = drive.length.len();
