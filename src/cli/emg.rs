@@ -2,7 +2,9 @@
 
 use anyhow::Result;
 use clap::Args;
-use recruit::emg::{prepare, read_emg_setup, run_emg, virtual_muscle_model, write_outputs};
+use recruit::emg::{
+    prepare, read_emg_setup, run_comparison, run_emg, virtual_muscle_model, write_outputs,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,14 +21,29 @@ absolute, squared, band, simple band, simple area (b = 25 N, w = 10 ms). --calib
 factors (and optionally strength, tendon slack, CEINMS neural parameters) by a bounded \
 Nelder-Mead search from factors = 1 and reports the fit on the held-out window.
 
+--compare sets the EMG-driven force of every muscle mapped in [emg.channels] beside the \
+recruitment's: it solves the recruitment setup of [compare] setup (path relative to the EMG \
+setup, e.g. \"rajagopal-walk.toml\") over the EMG setup's [window], once per criterion of \
+[compare] criteria (default [\"minmax-strict\", \"quadratic\"]: min/max strict and the sum of \
+squared activities), simulates each muscle with its EMG factor on the 1 kHz base and reads it \
+at the recruitment's frame times. Factors: the calibration's with --calibrate, else the grid \
+argmin of [compare] factors_cost (default the calibration measure's cost, squared). Muscles \
+outside the grid axes were fitted to nothing: they take [compare.factors] <CHANNEL> (default \
+1.0) and are marked calibrated = false; for them compare the shape and timing (Pearson r, time \
+of peak), not the magnitude.
+
 Outputs (directly in --out, default the setup's [output] dir): emg_grid_<cost>.csv (factor, \
 factor, cost per combination) for the six costs, emg_cost_<cost>.png/.svg (cost images, minimum \
 marked), emg_best_curves.png/.svg (best predicted curve per cost against the target), \
 emg_calibration.png/.svg (with --calibrate) and emg_summary.json (argmins, costs, counts, wall \
-times, held-out R^2 and normalised RMSE).
+times, held-out R^2 and normalised RMSE). With --compare also emg_compare.csv (per frame: time, \
+<muscle>_emg_N and <muscle>_<criterion>_N), emg_compare_summary.csv (per muscle and criterion: \
+factor, calibrated, peak and mean forces, times of peak, RMS difference, Pearson r), \
+emg_compare_<muscle>.png/.svg and a \"compare\" entry in emg_summary.json.
 
 Example:
-  recruit emg problems/rajagopal-emg-ankle.toml --out out/emg --calibrate";
+  recruit emg problems/rajagopal-emg-ankle.toml --out out/emg --calibrate
+  recruit emg problems/rajagopal-emg-ankle.toml --out out/emg --compare";
 
 /// Arguments of `recruit emg`.
 #[derive(Args, Debug)]
@@ -39,6 +56,10 @@ pub(crate) struct EmgArgs {
     /// Also calibrate (bounded Nelder-Mead from factors = 1) and check on the held-out window.
     #[arg(long)]
     calibrate: bool,
+    /// Also compare every EMG-driven muscle's force with the recruitment of [compare] setup
+    /// over the same window (one table row and one plot per muscle and criterion).
+    #[arg(long)]
+    compare: bool,
     /// Do not write plots.
     #[arg(long)]
     no_plots: bool,
@@ -47,12 +68,20 @@ pub(crate) struct EmgArgs {
 /// Runs `recruit emg`.
 pub(crate) fn emg(a: EmgArgs) -> Result<ExitCode> {
     let setup = read_emg_setup(&a.setup)?;
+    if a.compare {
+        setup
+            .compare
+            .recruitment_setup(&setup.path.display().to_string())?;
+    }
     let model = virtual_muscle_model(&setup)?;
     let prepared = prepare(&setup)?;
     for w in &prepared.emg.warnings {
         eprintln!("warning: {w}");
     }
-    let run = run_emg(&setup, &prepared, model.as_ref(), a.calibrate)?;
+    let mut run = run_emg(&setup, &prepared, model.as_ref(), a.calibrate)?;
+    if a.compare {
+        run.comparison = Some(run_comparison(&setup, &prepared, &run, model.as_ref())?);
+    }
     let out = a
         .out
         .clone()
@@ -105,6 +134,46 @@ pub(crate) fn emg(a: EmgArgs) -> Result<ExitCode> {
                 h.r2, h.nrmse, h.rmse
             );
         }
+    }
+    if let Some(c) = &run.comparison {
+        let walls: Vec<String> = c
+            .criteria
+            .iter()
+            .zip(&c.solve_wall_s)
+            .map(|(k, w)| format!("{k} {w:.2} s"))
+            .collect();
+        println!(
+            "  compare: {} muscles x {} frames against {} ({}; simulations {:.2} s)",
+            c.muscles.len(),
+            c.time.len(),
+            c.recruitment_setup.display(),
+            walls.join(", "),
+            c.simulation_wall_s
+        );
+        for m in &c.muscles {
+            let per: Vec<String> = c
+                .criteria
+                .iter()
+                .zip(&m.stats)
+                .map(|(k, s)| {
+                    format!(
+                        "{k} peak {:.0} N r = {}",
+                        s.peak_recruited.0,
+                        s.pearson_r.map_or("n/a".into(), |r| format!("{r:.2}"))
+                    )
+                })
+                .collect();
+            println!(
+                "    {:<10} {:<4} factor {:>6.3}{} EMG-driven peak {:>6.0} N; {}",
+                m.muscle,
+                m.channel,
+                m.factor,
+                if m.calibrated() { " " } else { "*" },
+                m.stats[0].peak_emg.0,
+                per.join("; ")
+            );
+        }
+        println!("    (* factor not calibrated: compare shape and timing, not magnitude)");
     }
     println!("  wrote {} files to {}", files.len(), out.display());
     Ok(ExitCode::SUCCESS)

@@ -7,9 +7,12 @@
 //! tables) → a [`ForceModel`] (the Virtual Muscle) driven by factor × EMG, or by CEINMS's
 //! [`NeuralActivation`] → predicted tendon force or moment → the six [`Cost`]s against a
 //! [`Target`] (the ID moment or the force it implies) → [`run_grid`] over two factors, or
-//! [`calibrate`] with a bounded [`nelder_mead`].
+//! [`calibrate`] with a bounded [`nelder_mead`]; [`run_comparison`] sets every EMG-driven
+//! muscle's force beside the recruitment's (`--compare`).
 
 mod calibrate;
+mod compare;
+mod compare_output;
 mod cost;
 mod error;
 mod filter;
@@ -29,6 +32,10 @@ mod vm;
 pub use calibrate::{
     CalibrationResult, CalibrationSettings, FitMeasure, HeldOut, calibrate, evaluate_on,
     fit_measures,
+};
+pub use compare::{
+    CompareSettings, CompareStats, ComparedMuscle, Comparison, FactorSource, compare_stats,
+    pearson_r, run_comparison,
 };
 pub use cost::{Cost, CostSettings, CostTarget};
 pub use error::EmgError;

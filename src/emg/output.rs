@@ -1,8 +1,10 @@
 //! Writing a run: `emg_grid_<cost>.csv` (one row per combination), a cost image per cost
 //! (`emg_cost_<cost>.png/.svg`), the best curves against the target (`emg_best_curves.png/.svg`),
-//! the calibration's curves (`emg_calibration.png/.svg`) and `emg_summary.json`, all directly in
-//! the output folder.
+//! the calibration's curves (`emg_calibration.png/.svg`), the comparison with the recruitment
+//! (`--compare`, [`super::compare_output`]) and `emg_summary.json`, all directly in the output
+//! folder.
 
+use super::compare_output::{comparison_json, write_comparison};
 use super::cost::Cost;
 use super::error::EmgError;
 use super::heatmap::{HeatMap, render_heatmap};
@@ -171,6 +173,9 @@ pub fn write_outputs(
             files.push("emg_calibration.svg".into());
         }
     }
+    if let Some(c) = &run.comparison {
+        files.extend(write_comparison(dir, c, plots)?);
+    }
     let summary = summary_json(setup, prepared, run, model_description);
     let path = dir.join("emg_summary.json");
     std::fs::write(
@@ -266,5 +271,6 @@ fn summary_json(
             "costs": costs,
         },
         "calibration": calibration,
+        "compare": run.comparison.as_ref().map(comparison_json),
     })
 }

@@ -2,6 +2,7 @@
 //! target on each window, run the grid and (optionally) the calibration with its held-out check.
 
 use super::calibrate::{CalibrationResult, HeldOut, calibrate, evaluate_on};
+use super::compare::Comparison;
 use super::error::EmgError;
 use super::grid::{GridResult, Problem, run_grid};
 use super::model::ForceModel;
@@ -31,6 +32,8 @@ pub struct Prepared {
     pub main: WindowData,
     /// The held-out window, if the setup has one.
     pub holdout: Option<WindowData>,
+    /// The muscle tables (for muscles outside the grid, e.g. `--compare`).
+    pub tables: MuscleTables,
 }
 
 fn window_data(
@@ -88,7 +91,12 @@ pub fn prepare(setup: &EmgSetup) -> Result<Prepared, EmgError> {
         .holdout
         .map(|w| window_data(setup, &emg, &tables, &id, w, "holdout"))
         .transpose()?;
-    Ok(Prepared { emg, main, holdout })
+    Ok(Prepared {
+        emg,
+        main,
+        holdout,
+        tables,
+    })
 }
 
 /// The results of a run.
@@ -100,6 +108,8 @@ pub struct EmgRun {
     pub grid_wall_s: f64,
     /// The calibration, when asked for.
     pub calibration: Option<Calibrated>,
+    /// The comparison with the recruitment (`--compare`, [`super::run_comparison`]).
+    pub comparison: Option<Comparison>,
 }
 
 /// A calibration and its held-out check.
@@ -164,5 +174,6 @@ pub fn run_emg(
         grid,
         grid_wall_s,
         calibration,
+        comparison: None,
     })
 }

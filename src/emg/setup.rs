@@ -6,6 +6,7 @@
 //! handed to it unchanged.
 
 use super::calibrate::{CalibrationSettings, FitMeasure};
+use super::compare::CompareSettings;
 use super::cost::{Cost, CostSettings};
 use super::error::EmgError;
 use super::filter::Pass;
@@ -37,6 +38,8 @@ struct FileSchema {
     #[serde(default)]
     calibrate: CalibrateSchema,
     muscle_model: Option<toml::Table>,
+    #[serde(default)]
+    compare: CompareSchema,
     output: Option<OutputSchema>,
 }
 
@@ -129,6 +132,15 @@ struct CalibrateSchema {
     initial_step: Option<f64>,
 }
 
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct CompareSchema {
+    setup: Option<String>,
+    criteria: Option<Vec<String>>,
+    factors_cost: Option<String>,
+    factors: Option<BTreeMap<String, f64>>,
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct OutputSchema {
@@ -178,6 +190,8 @@ pub struct EmgSetup {
     pub neural: NeuralModel,
     /// Calibration settings.
     pub calibration: CalibrationSettings,
+    /// `--compare`'s settings (`[compare]`).
+    pub compare: CompareSettings,
     /// The Virtual Muscle's `[muscle_model]` section, as written.
     pub muscle_model: Option<toml::Table>,
     /// Output folder from `[output] dir`.
@@ -215,6 +229,69 @@ fn channel_order(text: &str, keys: &[String]) -> Vec<String> {
         .collect();
     found.sort();
     found.into_iter().map(|(_, k)| k).collect()
+}
+
+/// The `[compare]` section: criteria parsed with the recruitment's spellings, the grid cost
+/// that gives the factors (default: the calibration measure's), per-channel factors for the
+/// muscles outside the grid (channels of `[emg.channels]`, values ≥ 0).
+fn compare_settings(
+    c: &CompareSchema,
+    calibration: &CalibrationSettings,
+    channels: &ChannelMap,
+    bad: &dyn Fn(&str, &dyn std::fmt::Display, &str) -> EmgError,
+    abs: &dyn Fn(&str) -> PathBuf,
+) -> Result<CompareSettings, EmgError> {
+    let mut out = CompareSettings {
+        setup: c.setup.as_deref().map(abs),
+        factors_cost: match calibration.measure {
+            FitMeasure::Cost(k) => k,
+            FitMeasure::Nrmse => Cost::Squared,
+        },
+        ..Default::default()
+    };
+    if let Some(list) = &c.criteria {
+        if list.is_empty() {
+            return Err(bad(
+                "compare.criteria",
+                &"[]",
+                "name at least one recruitment criterion, e.g. [\"min_max_strict\", \"quadratic\"]",
+            ));
+        }
+        out.criteria = list
+            .iter()
+            .map(|s| {
+                s.parse()
+                    .map_err(|e: crate::recruit::names::NameError| bad("compare.criteria", s, &e.0))
+            })
+            .collect::<Result<_, _>>()?;
+    }
+    if let Some(k) = &c.factors_cost {
+        out.factors_cost = Cost::from_name(k).ok_or_else(|| {
+            bad(
+                "compare.factors_cost",
+                k,
+                "choose one of the six cost names: mean, absolute, squared, band, simple-band, simple-area",
+            )
+        })?;
+    }
+    for (ch, &v) in c.factors.iter().flatten() {
+        if !channels.entries.iter().any(|(c, _)| c == ch) {
+            return Err(bad(
+                &format!("compare.factors.{ch}"),
+                &v,
+                "not a channel of [emg.channels]",
+            ));
+        }
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err(bad(
+                &format!("compare.factors.{ch}"),
+                &v,
+                "an EMG factor must be ≥ 0",
+            ));
+        }
+        out.factors.insert(ch.clone(), v);
+    }
+    Ok(out)
 }
 
 /// Reads and validates an EMG setup.
@@ -443,6 +520,8 @@ pub fn read_emg_setup(path: &Path) -> Result<EmgSetup, EmgError> {
         calibration.optimiser.initial_step = s;
     }
 
+    let compare = compare_settings(&raw.compare, &calibration, &channels, &bad, &abs)?;
+
     let _ = raw.data_source;
     Ok(EmgSetup {
         path: path.to_path_buf(),
@@ -467,6 +546,7 @@ pub fn read_emg_setup(path: &Path) -> Result<EmgSetup, EmgError> {
         axes,
         neural,
         calibration,
+        compare,
         muscle_model: raw.muscle_model,
         out_dir: raw.output.and_then(|o| o.dir).map(|d| abs(&d)),
     })

@@ -170,7 +170,8 @@ pub struct MuscleDrive {
     pub length: Vec<f64>,
     /// MTU lengthening speed, m/s.
     pub speed: Vec<f64>,
-    /// Moment arm about the target coordinate, m.
+    /// Moment arm about the target coordinate, m (empty for a muscle that does not cross it,
+    /// see [`MuscleTables::force_drive`]).
     pub moment_arm: Vec<f64>,
     /// Normalised EMG excitation (after delay), dimensionless.
     pub excitation: Vec<f64>,
@@ -192,21 +193,46 @@ impl MuscleTables {
         })
     }
 
-    /// Names of the muscles present in all three tables.
+    /// Names of the muscles that can be driven: present in the parameter and length tables.
+    /// (A muscle absent from the moment-arm table does not cross the target coordinate; it can
+    /// be simulated, e.g. for `--compare`, but not enter the grid.)
     pub fn muscle_names(&self) -> Vec<String> {
         self.parameters
             .iter()
             .map(|p| p.name.clone())
-            .filter(|n| self.lengths.column(n).is_some() && self.moment_arms.column(n).is_some())
+            .filter(|n| self.lengths.column(n).is_some())
             .collect()
     }
 
-    /// The inputs of `muscle` at `times`, with `excitation` already on that base.
+    /// The inputs of `muscle` at `times`, with `excitation` already on that base; the muscle
+    /// must be in the moment-arm table (the grid and calibration weigh forces by it).
     pub fn drive(
         &self,
         muscle: &str,
         times: &[f64],
         excitation: Vec<f64>,
+    ) -> Result<MuscleDrive, EmgError> {
+        self.drive_with(muscle, times, excitation, true)
+    }
+
+    /// As [`MuscleTables::drive`], for a muscle whose force alone is wanted: its moment arm
+    /// comes from the table when the muscle is there and is left empty otherwise (a muscle
+    /// that does not cross the target coordinate, e.g. a hamstring for an ankle target).
+    pub fn force_drive(
+        &self,
+        muscle: &str,
+        times: &[f64],
+        excitation: Vec<f64>,
+    ) -> Result<MuscleDrive, EmgError> {
+        self.drive_with(muscle, times, excitation, false)
+    }
+
+    fn drive_with(
+        &self,
+        muscle: &str,
+        times: &[f64],
+        excitation: Vec<f64>,
+        need_arm: bool,
     ) -> Result<MuscleDrive, EmgError> {
         let parameters = self
             .parameters
@@ -222,7 +248,6 @@ impl MuscleTables {
                 )
             })?;
         covers(&self.lengths, "window (muscles.lengths)", times)?;
-        covers(&self.moment_arms, "window (muscles.moment_arms)", times)?;
         let mut l = column(&self.lengths, muscle, "muscles.lengths")?.to_vec();
         if let Some(fc) = self.lengths_lowpass_hz {
             let dt = uniform_interval(&self.lengths.source, &self.lengths.time, 1e-6)?;
@@ -240,8 +265,13 @@ impl MuscleTables {
             })?;
         }
         let (length, speed) = spline_at(&self.lengths, &l, times)?;
-        let r = column(&self.moment_arms, muscle, "muscles.moment_arms")?;
-        let (moment_arm, _) = spline_at(&self.moment_arms, r, times)?;
+        let moment_arm = if need_arm || self.moment_arms.column(muscle).is_some() {
+            covers(&self.moment_arms, "window (muscles.moment_arms)", times)?;
+            let r = column(&self.moment_arms, muscle, "muscles.moment_arms")?;
+            spline_at(&self.moment_arms, r, times)?.0
+        } else {
+            Vec::new()
+        };
         Ok(MuscleDrive {
             parameters,
             length,
