@@ -261,8 +261,22 @@ fn interpolate(y: &[f64], t0: f64, dt: f64, t: f64) -> Option<f64> {
     })
 }
 
+/// Whether `y` is constant to within 1e-9 of its largest magnitude (a recruited force held at
+/// its lower bound all window long), where a correlation would only measure round-off.
+fn is_constant(y: &[f64]) -> bool {
+    let (lo, hi) = y
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    hi - lo <= 1e-9 * lo.abs().max(hi.abs())
+}
+
 /// Pearson's correlation coefficient (`None` when either series is constant).
 pub fn pearson_r(a: &[f64], b: &[f64]) -> Option<f64> {
+    if a.is_empty() || is_constant(a) || is_constant(b) {
+        return None;
+    }
     let n = a.len() as f64;
     let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
     let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
@@ -452,6 +466,9 @@ mod tests {
         assert!((s.rms_difference - 7.0f64.sqrt()).abs() < 1e-12);
         let flat = compare_stats(&t, &e, &[0.0; 5]);
         assert_eq!(flat.pearson_r, None);
+        // A force at a bound whose mean carries round-off is still constant.
+        let floor = compare_stats(&t, &e, &[5.912950819672139; 5]);
+        assert_eq!(floor.pearson_r, None);
         let mut gap = r.clone();
         gap[4] = f64::NAN;
         assert_eq!(compare_stats(&t, &e, &gap).frames, 4);

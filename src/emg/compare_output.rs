@@ -120,11 +120,15 @@ pub fn write_comparison(dir: &Path, c: &Comparison, plots: bool) -> Result<Vec<S
                 );
             }
             let title = format!(
-                "{} (EMG {}, factor {:.3}{})",
+                "{} (EMG {}, factor {}: {})",
                 m.muscle,
                 m.channel,
-                m.factor,
-                if m.calibrated() { "" } else { ", uncalibrated" }
+                (m.factor * 1e4).round() / 1e4,
+                match &m.source {
+                    FactorSource::Calibration => "calibrated".to_string(),
+                    FactorSource::Grid(c) => format!("grid argmin, {c} cost"),
+                    FactorSource::Uncalibrated => "uncalibrated, compare shape".to_string(),
+                }
             );
             let panel = Panel {
                 title: "EMG-driven vs recruited tendon force".into(),
