@@ -65,6 +65,15 @@ pub(crate) struct EmgArgs {
     no_plots: bool,
 }
 
+/// `f(a_i, b_i)` for each pair, joined by `, `.
+fn pairs<A, B>(a: &[A], b: &[B], f: impl Fn(&A, &B) -> String) -> String {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| f(x, y))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Runs `recruit emg`.
 pub(crate) fn emg(a: EmgArgs) -> Result<ExitCode> {
     let setup = read_emg_setup(&a.setup)?;
@@ -115,15 +124,9 @@ pub(crate) fn emg(a: EmgArgs) -> Result<ExitCode> {
     }
     if let Some(cal) = &run.calibration {
         let r = &cal.result;
-        let params: Vec<String> = r
-            .names
-            .iter()
-            .zip(&r.values)
-            .map(|(n, v)| format!("{n} = {v:.4}"))
-            .collect();
         println!(
             "  calibration: {} in {} curves ({:.2} s): objective {:.4}",
-            params.join(", "),
+            pairs(&r.names, &r.values, |n, v| format!("{n} = {v:.4}")),
             r.curves,
             cal.wall_s,
             r.objective
@@ -136,33 +139,22 @@ pub(crate) fn emg(a: EmgArgs) -> Result<ExitCode> {
         }
     }
     if let Some(c) = &run.comparison {
-        let walls: Vec<String> = c
-            .criteria
-            .iter()
-            .zip(&c.solve_wall_s)
-            .map(|(k, w)| format!("{k} {w:.2} s"))
-            .collect();
         println!(
             "  compare: {} muscles x {} frames against {} ({}; simulations {:.2} s)",
             c.muscles.len(),
             c.time.len(),
             c.recruitment_setup.display(),
-            walls.join(", "),
+            pairs(&c.criteria, &c.solve_wall_s, |k, w| format!("{k} {w:.2} s")),
             c.simulation_wall_s
         );
         for m in &c.muscles {
-            let per: Vec<String> = c
-                .criteria
-                .iter()
-                .zip(&m.stats)
-                .map(|(k, s)| {
-                    format!(
-                        "{k} peak {:.0} N r = {}",
-                        s.peak_recruited.0,
-                        s.pearson_r.map_or("n/a".into(), |r| format!("{r:.2}"))
-                    )
-                })
-                .collect();
+            let per = pairs(&c.criteria, &m.stats, |k, s| {
+                format!(
+                    "{k} peak {:.0} N r = {}",
+                    s.peak_recruited.0,
+                    s.pearson_r.map_or("n/a".into(), |r| format!("{r:.2}"))
+                )
+            });
             println!(
                 "    {:<10} {:<4} factor {:>6.3}{} EMG-driven peak {:>6.0} N; {}",
                 m.muscle,
@@ -170,7 +162,7 @@ pub(crate) fn emg(a: EmgArgs) -> Result<ExitCode> {
                 m.factor,
                 if m.calibrated() { " " } else { "*" },
                 m.stats[0].peak_emg.0,
-                per.join("; ")
+                per
             );
         }
         println!("    (* factor not calibrated: compare shape and timing, not magnitude)");

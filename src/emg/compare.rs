@@ -106,7 +106,8 @@ pub struct CompareStats {
     pub peak_emg: (f64, f64),
     /// Mean EMG-driven force, N.
     pub mean_emg: f64,
-    /// Peak recruited force, N, and its time, s.
+    /// Peak recruited force, N, and its time, s (NaN when the force is constant, e.g. held at
+    /// its lower bound).
     pub peak_recruited: (f64, f64),
     /// Mean recruited force, N.
     pub mean_recruited: f64,
@@ -199,7 +200,7 @@ fn plans(setup: &EmgSetup, prepared: &Prepared, run: &EmgRun) -> Result<Vec<Plan
             setup.processing.delay_s,
         )?;
         for m in muscles {
-            let mut drive = prepared.tables.force_drive(m, times, e.clone())?;
+            let mut drive = prepared.tables.drive(m, times, e.clone(), false)?;
             let mut neural = setup.neural;
             let axis = setup.axes.iter().position(|a| a.muscles.contains(m));
             let (factor, source) = match (axis, cal) {
@@ -289,9 +290,10 @@ pub fn pearson_r(a: &[f64], b: &[f64]) -> Option<f64> {
     (d > 0.0 && d.is_finite()).then(|| sab / d)
 }
 
+/// The peak of `y` and its time (NaN for a constant `y`, which has no time of peak).
 fn peak(time: &[f64], y: &[f64]) -> (f64, f64) {
     let k = (0..y.len()).max_by(|&i, &j| y[i].total_cmp(&y[j])).unwrap();
-    (y[k], time[k])
+    (y[k], if is_constant(y) { f64::NAN } else { time[k] })
 }
 
 /// The measures of `emg` against `recruited` at `time`, over the frames where both are finite.
@@ -469,6 +471,7 @@ mod tests {
         // A force at a bound whose mean carries round-off is still constant.
         let floor = compare_stats(&t, &e, &[5.912950819672139; 5]);
         assert_eq!(floor.pearson_r, None);
+        assert!(floor.peak_recruited.0 == 5.912950819672139 && floor.peak_recruited.1.is_nan());
         let mut gap = r.clone();
         gap[4] = f64::NAN;
         assert_eq!(compare_stats(&t, &e, &gap).frames, 4);

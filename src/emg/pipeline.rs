@@ -63,7 +63,7 @@ fn window_data(
                 .expect("validated by the setup reader");
             let c = emg.channel(ch).expect("every mapped channel is processed");
             let e = c.resample(&emg.file, setting, &times, setup.processing.delay_s)?;
-            drives.push(tables.drive(m, &times, e)?);
+            drives.push(tables.drive(m, &times, e, true)?);
         }
     }
     Ok(WindowData {

@@ -171,7 +171,7 @@ pub struct MuscleDrive {
     /// MTU lengthening speed, m/s.
     pub speed: Vec<f64>,
     /// Moment arm about the target coordinate, m (empty for a muscle that does not cross it,
-    /// see [`MuscleTables::force_drive`]).
+    /// see [`MuscleTables::drive`]).
     pub moment_arm: Vec<f64>,
     /// Normalised EMG excitation (after delay), dimensionless.
     pub excitation: Vec<f64>,
@@ -204,35 +204,17 @@ impl MuscleTables {
             .collect()
     }
 
-    /// The inputs of `muscle` at `times`, with `excitation` already on that base; the muscle
-    /// must be in the moment-arm table (the grid and calibration weigh forces by it).
+    /// The inputs of `muscle` at `times`, with `excitation` already on that base. With
+    /// `need_moment_arm` the muscle must be in the moment-arm table (the grid and calibration
+    /// weigh forces by it); without, its moment arm comes from the table when the muscle is
+    /// there and is left empty otherwise (a muscle whose force alone is wanted, e.g. for
+    /// `--compare`, and that does not cross the target coordinate, e.g. a hamstring).
     pub fn drive(
         &self,
         muscle: &str,
         times: &[f64],
         excitation: Vec<f64>,
-    ) -> Result<MuscleDrive, EmgError> {
-        self.drive_with(muscle, times, excitation, true)
-    }
-
-    /// As [`MuscleTables::drive`], for a muscle whose force alone is wanted: its moment arm
-    /// comes from the table when the muscle is there and is left empty otherwise (a muscle
-    /// that does not cross the target coordinate, e.g. a hamstring for an ankle target).
-    pub fn force_drive(
-        &self,
-        muscle: &str,
-        times: &[f64],
-        excitation: Vec<f64>,
-    ) -> Result<MuscleDrive, EmgError> {
-        self.drive_with(muscle, times, excitation, false)
-    }
-
-    fn drive_with(
-        &self,
-        muscle: &str,
-        times: &[f64],
-        excitation: Vec<f64>,
-        need_arm: bool,
+        need_moment_arm: bool,
     ) -> Result<MuscleDrive, EmgError> {
         let parameters = self
             .parameters
@@ -265,7 +247,7 @@ impl MuscleTables {
             })?;
         }
         let (length, speed) = spline_at(&self.lengths, &l, times)?;
-        let moment_arm = if need_arm || self.moment_arms.column(muscle).is_some() {
+        let moment_arm = if need_moment_arm || self.moment_arms.column(muscle).is_some() {
             covers(&self.moment_arms, "window (muscles.moment_arms)", times)?;
             let r = column(&self.moment_arms, muscle, "muscles.moment_arms")?;
             spline_at(&self.moment_arms, r, times)?.0
