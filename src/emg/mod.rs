@@ -7,9 +7,12 @@
 //! tables) → a [`ForceModel`] (the Virtual Muscle) driven by factor × EMG, or by CEINMS's
 //! [`NeuralActivation`] → predicted tendon force or moment → the six [`Cost`]s against a
 //! [`Target`] (the ID moment or the force it implies) → [`run_grid`] over two factors, or
-//! [`calibrate`] with a bounded [`nelder_mead`].
+//! [`calibrate`] with a bounded [`nelder_mead`]; [`run_comparison`] sets every EMG-driven
+//! muscle's force beside the recruitment's (`--compare`).
 
 mod calibrate;
+mod compare;
+mod compare_output;
 mod cost;
 mod error;
 mod filter;
@@ -30,12 +33,19 @@ pub use calibrate::{
     CalibrationResult, CalibrationSettings, FitMeasure, HeldOut, calibrate, evaluate_on,
     fit_measures,
 };
+pub use compare::{
+    CompareSettings, CompareStats, ComparedMuscle, Comparison, FactorSource, compare_stats,
+    pearson_r, run_comparison,
+};
 pub use cost::{Cost, CostSettings, CostTarget};
 pub use error::EmgError;
 pub use filter::{Pass, highpass, response, run as run_filter};
 pub use grid::{FactorAxis, GridResult, Problem, run_grid};
 pub use heatmap::{HeatMap, render_heatmap};
-pub use model::{ForceModel, NeuralInput, NeuralModel, SimulationBuffers, add_muscle_curve};
+pub use model::{
+    ForceModel, MuscleRun, NeuralInput, NeuralModel, SimulationBuffers, add_muscle_curve,
+    muscle_force,
+};
 pub use nelder_mead::{NelderMeadResult, NelderMeadSettings, nelder_mead};
 pub use neural::NeuralActivation;
 pub use output::write_outputs;

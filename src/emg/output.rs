@@ -1,13 +1,16 @@
 //! Writing a run: `emg_grid_<cost>.csv` (one row per combination), a cost image per cost
 //! (`emg_cost_<cost>.png/.svg`), the best curves against the target (`emg_best_curves.png/.svg`),
-//! the calibration's curves (`emg_calibration.png/.svg`) and `emg_summary.json`, all directly in
-//! the output folder.
+//! the calibration's curves (`emg_calibration.png/.svg`), the comparison with the recruitment
+//! (`--compare`, [`super::compare_output`]) and `emg_summary.json`, all directly in the output
+//! folder.
 
+use super::compare_output::{comparison_json, write_comparison};
 use super::cost::Cost;
 use super::error::EmgError;
 use super::heatmap::{HeatMap, render_heatmap};
 use super::pipeline::{EmgRun, Prepared};
 use super::setup::EmgSetup;
+use super::tables::Target;
 use crate::report::plot::{Figure, Panel, Series, render_png, render_svg};
 use serde_json::json;
 use std::io::Write;
@@ -109,12 +112,7 @@ pub fn write_outputs(
                     x_label: "time, s".into(),
                     y_label: unit.to_string(),
                     series: vec![
-                        Series::new(
-                            "target",
-                            t.clone(),
-                            prepared.main.target.cost.values.clone(),
-                        )
-                        .colour((0, 114, 178)),
+                        target_series(&prepared.main.target).colour((0, 114, 178)),
                         Series::new("predicted", t.clone(), g.best_curves[c].clone())
                             .colour((0, 158, 115)),
                         Series::new(a0.name.clone(), t.clone(), g.best_parts[c][0].clone())
@@ -147,11 +145,7 @@ pub fn write_outputs(
                 x_label: "time, s".into(),
                 y_label: unit.to_string(),
                 series: vec![
-                    Series::new(
-                        "target",
-                        t.clone(),
-                        prepared.main.target.cost.values.clone(),
-                    ),
+                    target_series(&prepared.main.target),
                     Series::new("calibrated", t.clone(), cal.result.curve.clone()),
                 ],
                 ..Default::default()
@@ -165,11 +159,7 @@ pub fn write_outputs(
                     x_label: "time, s".into(),
                     y_label: unit.to_string(),
                     series: vec![
-                        Series::new(
-                            "target",
-                            h.target.time.clone(),
-                            h.target.cost.values.clone(),
-                        ),
+                        target_series(&h.target),
                         Series::new("calibrated", h.target.time.clone(), curve.clone()),
                     ],
                     ..Default::default()
@@ -183,6 +173,9 @@ pub fn write_outputs(
             files.push("emg_calibration.svg".into());
         }
     }
+    if let Some(c) = &run.comparison {
+        files.extend(write_comparison(dir, c, plots)?);
+    }
     let summary = summary_json(setup, prepared, run, model_description);
     let path = dir.join("emg_summary.json");
     std::fs::write(
@@ -192,6 +185,11 @@ pub fn write_outputs(
     .map_err(|e| io(&path, e))?;
     files.push("emg_summary.json".into());
     Ok(files)
+}
+
+/// The target's curve as a plot series labelled `target`.
+fn target_series(target: &Target) -> Series {
+    Series::new("target", target.time.clone(), target.cost.values.clone())
 }
 
 /// Factor values printed on the 0.1 lattice without round-off noise.
@@ -273,5 +271,6 @@ fn summary_json(
             "costs": costs,
         },
         "calibration": calibration,
+        "compare": run.comparison.as_ref().map(comparison_json),
     })
 }
