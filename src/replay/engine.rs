@@ -5,7 +5,7 @@ use super::error::ReplayError;
 use super::forces::ForceSource;
 use super::integrator::{
     Direction, Dopri5, Dopri5Settings, Event, FixedMethod, FixedStep, GridSampler, IntegratorError,
-    Stats, StepControl, StepView, StopReason,
+    Stats, StepControl, StepView, StopReason, uniform_grid,
 };
 use super::reference::Reference;
 use super::settings::{Feedback, ReplayIntegrator, ReplaySettings};
@@ -433,17 +433,8 @@ impl<'m> Replay<'m> {
                 ds.h_max = h_max;
                 let mut integ = Dopri5::new(2 * nf, ds)?;
                 // Output grid.
-                let steps = ((t_end - t0) / s.output_interval).ceil().max(1.0) as usize;
-                let grid: Vec<f64> = (0..=steps)
-                    .map(|k| {
-                        if k == steps {
-                            t_end
-                        } else {
-                            t0 + k as f64 * s.output_interval
-                        }
-                    })
-                    .filter(|&t| t <= t_end)
-                    .collect();
+                let mut grid = uniform_grid(t0, t_end, s.output_interval);
+                grid.retain(|&t| t <= t_end);
                 let mut out = vec![f64::NAN; grid.len() * 2 * nf];
                 let free = &self.free;
                 let make_event = |level: f64| {

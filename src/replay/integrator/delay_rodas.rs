@@ -9,7 +9,7 @@
 
 use std::cell::RefCell;
 
-use super::history::DelaySet;
+use super::history::{DelaySet, relay_hook};
 use super::rodas4::{Rodas4, Rodas4Settings, RodasOutcome, RodasStepView, RosenbrockStats};
 use super::{DenseHistory, IntegratorError, OdeSystem, StepControl};
 
@@ -66,42 +66,23 @@ impl DelayRodas4 {
         history: &RefCell<DenseHistory>,
         mut hook: Option<&mut dyn FnMut(&RodasStepView<'_>) -> StepControl>,
     ) -> Result<RodasOutcome, IntegratorError> {
-        self.set.breakpoints(t0, t_end);
         let mut stats = RosenbrockStats::default();
-        let mut t = t0;
-        let mut k = 0;
-        let zeros = &self.zeros;
-        loop {
-            let t_b = self.set.segment_end(k, t_end);
-            k += 1;
-            let mut stopped = false;
+        let (inner, zeros) = (&mut self.inner, &self.zeros);
+        let (t, stopped) = self.set.method_of_steps(t0, t_end, |t, t_b, stopped| {
             let mut record = |view: &RodasStepView<'_>| {
                 history.borrow_mut().record_rodas(&view.dense, zeros);
-                match hook.as_deref_mut() {
-                    Some(h) => {
-                        let c = h(view);
-                        if c == StepControl::Stop {
-                            stopped = true;
-                        }
-                        c
-                    }
-                    None => StepControl::Continue,
-                }
+                relay_hook(hook.as_deref_mut().map(|h| h(view)), stopped)
             };
-            let out = self.inner.integrate(system, t, y, t_b, Some(&mut record))?;
-            stats.steps.accepted += out.stats.steps.accepted;
-            stats.steps.rejected += out.stats.steps.rejected;
-            stats.steps.evaluations += out.stats.steps.evaluations;
+            let out = inner.integrate(system, t, y, t_b, Some(&mut record))?;
+            stats.steps += out.stats.steps;
             stats.jacobians += out.stats.jacobians;
             stats.decompositions += out.stats.decompositions;
-            t = out.t;
-            if stopped || t_b >= t_end {
-                return Ok(RodasOutcome {
-                    t,
-                    stopped_by_hook: stopped,
-                    stats,
-                });
-            }
-        }
+            Ok(out.t)
+        })?;
+        Ok(RodasOutcome {
+            t,
+            stopped_by_hook: stopped,
+            stats,
+        })
     }
 }

@@ -2,8 +2,8 @@
 
 use super::tableau::*;
 use super::{
-    IntegratorError, OdeSystem, Stats, StepControlSettings, Tolerance, eval, first_non_finite,
-    validate_step_control,
+    IntegratorError, OdeSystem, Stats, StepControlSettings, Tolerance, check_start, eval,
+    first_non_finite, validate_step_control,
 };
 
 /// Settings of [`Dopri5`]. Defaults follow Hairer's `DOPRI5` except the tolerances.
@@ -326,24 +326,7 @@ impl Dopri5 {
         mut hook: Option<&mut StepHook<'_>>,
     ) -> Result<Outcome, IntegratorError> {
         let n = self.n;
-        if y.len() != n {
-            return Err(IntegratorError::DimensionMismatch {
-                what: "y",
-                expected: n,
-                got: y.len(),
-            });
-        }
-        if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
-            return Err(IntegratorError::InvalidInterval { t0, t_end });
-        }
-        if let Some((component, value)) = first_non_finite(y) {
-            return Err(IntegratorError::NonFinite {
-                what: "state",
-                t: t0,
-                component,
-                value,
-            });
-        }
+        check_start(y, n, t0, t_end)?;
         let s = &self.settings;
         let (safety, beta) = (s.safety, s.beta);
         let expo1 = 0.2 - beta * 0.75;

@@ -1,7 +1,9 @@
 //! Fixed-step explicit Runge–Kutta: classical RK4 and the 5th-order Dormand–Prince formula.
 
 use super::tableau::*;
-use super::{IntegratorError, OdeSystem, Stats, eval, first_non_finite};
+use super::{
+    IntegratorError, OdeSystem, Stats, check_dimension, check_interval, check_state, eval,
+};
 
 /// The formula a [`FixedStep`] integrator uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,13 +73,7 @@ impl FixedStep {
         h: f64,
     ) -> Result<(), IntegratorError> {
         let n = self.n;
-        if y.len() != n {
-            return Err(IntegratorError::DimensionMismatch {
-                what: "y",
-                expected: n,
-                got: y.len(),
-            });
-        }
+        check_dimension(y, n)?;
         if !(h.is_finite() && h > 0.0) {
             return Err(IntegratorError::InvalidSetting {
                 field: "h",
@@ -137,14 +133,7 @@ impl FixedStep {
             }
         }
         st.accepted += 1;
-        if let Some((component, value)) = first_non_finite(y) {
-            return Err(IntegratorError::NonFinite {
-                what: "state",
-                t,
-                component,
-                value,
-            });
-        }
+        check_state(y, t)?;
         Ok(())
     }
 
@@ -158,9 +147,7 @@ impl FixedStep {
         t_end: f64,
         steps: usize,
     ) -> Result<Stats, IntegratorError> {
-        if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
-            return Err(IntegratorError::InvalidInterval { t0, t_end });
-        }
+        check_interval(t0, t_end)?;
         if steps == 0 {
             return Err(IntegratorError::InvalidSetting {
                 field: "steps",
@@ -168,14 +155,7 @@ impl FixedStep {
                 requirement: "must be at least 1",
             });
         }
-        if let Some((component, value)) = first_non_finite(y) {
-            return Err(IntegratorError::NonFinite {
-                what: "state",
-                t: t0,
-                component,
-                value,
-            });
-        }
+        check_state(y, t0)?;
         let before = self.stats;
         let span = t_end - t0;
         for k in 0..steps {

@@ -254,6 +254,30 @@ impl DelaySet {
         self.breakpoints.get(k).copied().unwrap_or(t_end)
     }
 
+    /// The method of steps from `t0` to `t_end`: one `segment(t, t_b, stopped)` call per
+    /// interval between breakpoints, each integrating from `t` to `t_b` and returning the time
+    /// reached, until `t_end` is reached or a segment sets `stopped` (by [`relay_hook`]).
+    /// Returns the final time and whether a hook stopped the integration.
+    pub(crate) fn method_of_steps(
+        &mut self,
+        t0: f64,
+        t_end: f64,
+        mut segment: impl FnMut(f64, f64, &mut bool) -> Result<f64, IntegratorError>,
+    ) -> Result<(f64, bool), IntegratorError> {
+        self.breakpoints(t0, t_end);
+        let mut t = t0;
+        let mut k = 0;
+        loop {
+            let t_b = self.segment_end(k, t_end);
+            k += 1;
+            let mut stopped = false;
+            t = segment(t, t_b, &mut stopped)?;
+            if stopped || t_b >= t_end {
+                return Ok((t, stopped));
+            }
+        }
+    }
+
     /// The distinct delays, ascending.
     pub(crate) fn delays(&self) -> &[f64] {
         &self.delays
@@ -263,6 +287,16 @@ impl DelaySet {
     pub(crate) fn min_delay(&self) -> f64 {
         self.min_delay
     }
+}
+
+/// What the user's hook answered for an accepted step (`None`: no hook, so continue), noting
+/// in `stopped` that it asked to stop.
+pub(crate) fn relay_hook(answer: Option<StepControl>, stopped: &mut bool) -> StepControl {
+    let c = answer.unwrap_or(StepControl::Continue);
+    if c == StepControl::Stop {
+        *stopped = true;
+    }
+    c
 }
 
 /// A [`Dopri5`] for delay systems: steps limited to the smallest delay, restarts at the
@@ -315,46 +349,26 @@ impl DelayIntegrator {
         history: &RefCell<DenseHistory>,
         mut hook: Option<&mut dyn FnMut(&StepView<'_>) -> StepControl>,
     ) -> Result<Outcome, IntegratorError> {
-        self.set.breakpoints(t0, t_end);
         let mut stats = Stats::default();
-        let mut t = t0;
-        let mut k = 0;
-        loop {
-            let t_b = self.set.segment_end(k, t_end);
-            k += 1;
-            let mut stopped = false;
+        let inner = &mut self.inner;
+        let (t, stopped) = self.set.method_of_steps(t0, t_end, |t, t_b, stopped| {
             let mut record = |view: &StepView<'_>| {
                 history.borrow_mut().record(&view.dense);
-                match hook.as_deref_mut() {
-                    Some(h) => {
-                        let c = h(view);
-                        if c == StepControl::Stop {
-                            stopped = true;
-                        }
-                        c
-                    }
-                    None => StepControl::Continue,
-                }
+                relay_hook(hook.as_deref_mut().map(|h| h(view)), stopped)
             };
-            let out = self
-                .inner
-                .integrate(system, t, y, t_b, &mut [], Some(&mut record))?;
-            stats.accepted += out.stats.accepted;
-            stats.rejected += out.stats.rejected;
-            stats.evaluations += out.stats.evaluations;
-            t = out.t;
-            if stopped || t_b >= t_end {
-                return Ok(Outcome {
-                    t,
-                    stop: if stopped {
-                        StopReason::Hook
-                    } else {
-                        StopReason::Completed
-                    },
-                    events: Vec::new(),
-                    stats,
-                });
-            }
-        }
+            let out = inner.integrate(system, t, y, t_b, &mut [], Some(&mut record))?;
+            stats += out.stats;
+            Ok(out.t)
+        })?;
+        Ok(Outcome {
+            t,
+            stop: if stopped {
+                StopReason::Hook
+            } else {
+                StopReason::Completed
+            },
+            events: Vec::new(),
+            stats,
+        })
     }
 }

@@ -40,6 +40,7 @@ pub use rodas4::{
     Rodas4, Rodas4Settings, RodasDense, RodasHook, RodasOutcome, RodasStepView, RosenbrockStats,
 };
 pub use sampler::GridSampler;
+pub(crate) use sampler::uniform_grid;
 
 use std::fmt::Display;
 
@@ -93,6 +94,15 @@ pub struct Stats {
     pub rejected: usize,
     /// Right-hand-side evaluations, including the initial-step estimate.
     pub evaluations: usize,
+}
+
+impl std::ops::AddAssign for Stats {
+    /// Adds the counters of a later integration (a delay system's next segment).
+    fn add_assign(&mut self, o: Stats) {
+        self.accepted += o.accepted;
+        self.rejected += o.rejected;
+        self.evaluations += o.evaluations;
+    }
 }
 
 impl Stats {
@@ -319,6 +329,47 @@ pub(crate) fn validate_step_control(
 #[inline]
 pub(crate) fn first_non_finite(v: &[f64]) -> Option<(usize, f64)> {
     v.iter().position(|x| !x.is_finite()).map(|i| (i, v[i]))
+}
+
+/// `y` must have the integrator's state dimension `n`.
+pub(crate) fn check_dimension(y: &[f64], n: usize) -> Result<(), IntegratorError> {
+    if y.len() != n {
+        return Err(IntegratorError::DimensionMismatch {
+            what: "y",
+            expected: n,
+            got: y.len(),
+        });
+    }
+    Ok(())
+}
+
+/// The interval must be finite and forward (`t_end > t0`).
+pub(crate) fn check_interval(t0: f64, t_end: f64) -> Result<(), IntegratorError> {
+    if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
+        return Err(IntegratorError::InvalidInterval { t0, t_end });
+    }
+    Ok(())
+}
+
+/// The state `y` at time `t` must be finite.
+pub(crate) fn check_state(y: &[f64], t: f64) -> Result<(), IntegratorError> {
+    if let Some((component, value)) = first_non_finite(y) {
+        return Err(IntegratorError::NonFinite {
+            what: "state",
+            t,
+            component,
+            value,
+        });
+    }
+    Ok(())
+}
+
+/// The checks at the start of an integration from `(t0, y)` to `t_end`, in this order:
+/// [`check_dimension`], [`check_interval`], [`check_state`].
+pub(crate) fn check_start(y: &[f64], n: usize, t0: f64, t_end: f64) -> Result<(), IntegratorError> {
+    check_dimension(y, n)?;
+    check_interval(t0, t_end)?;
+    check_state(y, t0)
 }
 
 /// Calls the system and maps a failure to [`IntegratorError::Rhs`] at time `t`.

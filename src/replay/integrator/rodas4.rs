@@ -16,8 +16,8 @@
 //! (a few states); large systems want a sparse or analytic Jacobian.
 
 use super::{
-    IntegratorError, OdeSystem, Stats, StepControl, StepControlSettings, Tolerance, eval,
-    first_non_finite, validate_step_control,
+    IntegratorError, OdeSystem, Stats, StepControl, StepControlSettings, Tolerance, check_start,
+    eval, first_non_finite, validate_step_control,
 };
 
 mod coef {
@@ -276,24 +276,7 @@ impl Rodas4 {
         mut hook: Option<&mut RodasHook<'_>>,
     ) -> Result<RodasOutcome, IntegratorError> {
         let n = self.n;
-        if y.len() != n {
-            return Err(IntegratorError::DimensionMismatch {
-                what: "y",
-                expected: n,
-                got: y.len(),
-            });
-        }
-        if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
-            return Err(IntegratorError::InvalidInterval { t0, t_end });
-        }
-        if let Some((component, value)) = first_non_finite(y) {
-            return Err(IntegratorError::NonFinite {
-                what: "state",
-                t: t0,
-                component,
-                value,
-            });
-        }
+        check_start(y, n, t0, t_end)?;
         let h_max = self.settings.h_max.unwrap_or(f64::INFINITY).min(t_end - t0);
         let mut h = self
             .settings

@@ -2,6 +2,21 @@
 
 use super::dopri5::{StepControl, StepView};
 
+/// The output grid of a replay: `t0, t0 + dt, …` every `interval` seconds, closed by `t_end`
+/// itself (`⌈(t_end − t0)/interval⌉ + 1` times, at least two).
+pub(crate) fn uniform_grid(t0: f64, t_end: f64, interval: f64) -> Vec<f64> {
+    let steps = ((t_end - t0) / interval).ceil().max(1.0) as usize;
+    (0..=steps)
+        .map(|k| {
+            if k == steps {
+                t_end
+            } else {
+                t0 + k as f64 * interval
+            }
+        })
+        .collect()
+}
+
 /// Fills the state at prescribed times from the dense output of each accepted step, e.g. to
 /// compare a replay with the measured trajectory at its sample instants. Use
 /// [`GridSampler::on_step`] inside the hook given to

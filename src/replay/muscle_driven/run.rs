@@ -10,7 +10,7 @@ use crate::replay::engine::{error_metrics, status_from_error};
 use crate::replay::error::ReplayError;
 use crate::replay::integrator::{
     DelayIntegrator, DelayRodas4, DenseHistory, Dopri5Settings, IntegratorError, Rodas4Settings,
-    RodasStepView, StepControl, StepView,
+    RodasStepView, StepControl, StepView, uniform_grid,
 };
 use crate::replay::reference::Reference;
 use crate::replay::settings::{FreeCoordinates, ReplaySettings};
@@ -254,16 +254,7 @@ impl<'m> MuscleReplay<'m> {
         let horizon = 2.0 * delays.iter().copied().fold(0.0, f64::max) + 1e-3;
         let history = RefCell::new(DenseHistory::new(t0, &y, horizon));
         // Output grid.
-        let steps = ((t_end - t0) / s.output_interval).ceil().max(1.0) as usize;
-        let grid: Vec<f64> = (0..=steps)
-            .map(|k| {
-                if k == steps {
-                    t_end
-                } else {
-                    t0 + k as f64 * s.output_interval
-                }
-            })
-            .collect();
+        let grid = uniform_grid(t0, t_end, s.output_interval);
         let nch = fb.map_or(0, |f| f.bank.channels.len());
         let width = 2 * nf + 7 * nm + nch;
         let mut rows: Vec<f64> = Vec::with_capacity(grid.len() * width);
@@ -319,62 +310,41 @@ impl<'m> MuscleReplay<'m> {
             }
             true
         };
+        // The step hook of either method: record the grid times the step covers, from its
+        // dense output.
+        let mut on_step = |t: f64, eval: &dyn Fn(f64, &mut [f64])| {
+            if record(t, eval, &mut recorder, &history.borrow()) {
+                StepControl::Continue
+            } else {
+                StepControl::Stop
+            }
+        };
+        let mut system = MuscleSystem {
+            dynamics: &mut dynamics,
+            reference,
+            drive: &drive,
+            history: &history,
+        };
         let result: Result<Stats, IntegratorError> = match s.integrator {
             MuscleIntegrator::Dopri5 { rtol, atol } => {
-                let mut ds = Dopri5Settings::with_tolerances(rtol, atol);
-                ds.max_steps = s.max_steps;
-                ds.h_max = max_step;
-                let mut integ = DelayIntegrator::new(n, ds, &delays)?;
-                let mut hook = |v: &StepView<'_>| {
-                    let h = history.borrow();
-                    let ok = record(
-                        v.t,
-                        &|t, out: &mut [f64]| v.dense.eval(t, out),
-                        &mut recorder,
-                        &h,
-                    );
-                    if ok {
-                        StepControl::Continue
-                    } else {
-                        StepControl::Stop
-                    }
+                let settings = Dopri5Settings {
+                    max_steps: s.max_steps,
+                    h_max: max_step,
+                    ..Dopri5Settings::with_tolerances(rtol, atol)
                 };
-                let mut system = MuscleSystem {
-                    dynamics: &mut dynamics,
-                    reference,
-                    drive: &drive,
-                    history: &history,
-                };
-                integ
+                let mut hook = |v: &StepView<'_>| on_step(v.t, &|t, out| v.dense.eval(t, out));
+                DelayIntegrator::new(n, settings, &delays)?
                     .integrate(&mut system, t0, &mut y, t_end, &history, Some(&mut hook))
                     .map(|o| o.stats)
             }
             MuscleIntegrator::Rodas4 { rtol, atol } => {
-                let mut rs = Rodas4Settings::with_tolerances(rtol, atol);
-                rs.max_steps = s.max_steps;
-                rs.h_max = max_step;
-                let mut integ = DelayRodas4::new(n, rs, &delays)?;
-                let mut hook = |v: &RodasStepView<'_>| {
-                    let h = history.borrow();
-                    let ok = record(
-                        v.t,
-                        &|t, out: &mut [f64]| v.dense.eval(t, out),
-                        &mut recorder,
-                        &h,
-                    );
-                    if ok {
-                        StepControl::Continue
-                    } else {
-                        StepControl::Stop
-                    }
+                let settings = Rodas4Settings {
+                    max_steps: s.max_steps,
+                    h_max: max_step,
+                    ..Rodas4Settings::with_tolerances(rtol, atol)
                 };
-                let mut system = MuscleSystem {
-                    dynamics: &mut dynamics,
-                    reference,
-                    drive: &drive,
-                    history: &history,
-                };
-                integ
+                let mut hook = |v: &RodasStepView<'_>| on_step(v.t, &|t, out| v.dense.eval(t, out));
+                DelayRodas4::new(n, settings, &delays)?
                     .integrate(&mut system, t0, &mut y, t_end, &history, Some(&mut hook))
                     .map(|o| o.stats.steps)
             }
