@@ -20,6 +20,16 @@ pub struct Block {
     pub unknowns: Vec<usize>,
 }
 
+impl Block {
+    /// Writes the block's values `local` (one per unknown, in block order) into the problem's
+    /// vector `full` at the block's unknowns.
+    pub(crate) fn scatter(&self, local: &[f64], full: &mut [f64]) {
+        for (k, &j) in self.unknowns.iter().enumerate() {
+            full[j] = local[k];
+        }
+    }
+}
+
 /// The blocks of a problem, and the unknowns that act on no included coordinate.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BlockSplit {

@@ -57,6 +57,36 @@ pub(crate) fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
+/// Adds the ridge `relative · max|a_ii|` (`max|a_ii|` at least 1e-300) to the diagonal of the
+/// `n × n` column-major `a`: the regularisation that makes a semidefinite Newton matrix
+/// factorable.
+pub(crate) fn add_relative_ridge(a: &mut [f64], n: usize, relative: f64) {
+    let dmax = (0..n).fold(0.0_f64, |x, i| x.max(a[at(n, i, i)].abs()));
+    let reg = relative * dmax.max(1e-300);
+    for i in 0..n {
+        a[at(n, i, i)] += reg;
+    }
+}
+
+/// Solves `(A + ridge) x = rhs` for a symmetric `n × n` column-major `a`, the ridge of
+/// [`add_relative_ridge`]; `a` is left holding the Cholesky factor. False (and `x` untouched)
+/// when the ridged matrix is not positive definite.
+pub(crate) fn ridged_cholesky_solve(
+    a: &mut [f64],
+    n: usize,
+    relative: f64,
+    rhs: &[f64],
+    x: &mut [f64],
+) -> bool {
+    add_relative_ridge(a, n, relative);
+    if !cholesky_in_place(a, n) {
+        return false;
+    }
+    x.copy_from_slice(rhs);
+    cholesky_solve(a, n, x);
+    true
+}
+
 /// `P A = L U` in place with partial pivoting (the largest magnitude in each column, the first
 /// one on ties): `a` is `n × n` column-major, `piv[i]` the row swapped with row `i` at step `i`.
 /// Returns false when `A` is singular (a zero pivot), where `nalgebra::LU::solve` returns

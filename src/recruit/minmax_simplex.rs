@@ -330,11 +330,12 @@ fn simplex(sc: &mut SimplexScratch, pivots: &mut usize, limit: usize) -> bool {
             colmax = colmax.max(sc.t[i * cols + j].abs());
         }
         let ptol = 1e-9 * colmax.max(1.0);
-        let mut tmax = f64::INFINITY;
-        for i in 0..rows {
+        // Row i's change `alpha` per unit move of the entering variable and the room of its
+        // basic variable to the bound it moves towards; `None` for a pivot too small to block.
+        let blocking = |i: usize| {
             let alpha = dir * sc.t[i * cols + j];
             if alpha.abs() <= ptol {
-                continue;
+                return None;
             }
             let b = sc.head[i];
             let room = if alpha > 0.0 {
@@ -342,7 +343,13 @@ fn simplex(sc: &mut SimplexScratch, pivots: &mut usize, limit: usize) -> bool {
             } else {
                 sc.ub[b] - sc.x[b]
             };
-            if room.is_finite() {
+            Some((alpha, room))
+        };
+        let mut tmax = f64::INFINITY;
+        for i in 0..rows {
+            if let Some((alpha, room)) = blocking(i)
+                && room.is_finite()
+            {
                 tmax = tmax.min((room.max(0.0) + HARRIS_TOL) / alpha.abs());
             }
         }
@@ -351,15 +358,8 @@ fn simplex(sc: &mut SimplexScratch, pivots: &mut usize, limit: usize) -> bool {
         let mut step = f64::INFINITY;
         let mut big = 0.0;
         for i in 0..rows {
-            let alpha = dir * sc.t[i * cols + j];
-            if alpha.abs() <= ptol {
+            let Some((alpha, room)) = blocking(i) else {
                 continue;
-            }
-            let b = sc.head[i];
-            let room = if alpha > 0.0 {
-                sc.x[b] - sc.lb[b]
-            } else {
-                sc.ub[b] - sc.x[b]
             };
             if !room.is_finite() {
                 continue;

@@ -4,7 +4,9 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
-use super::dense::{cholesky_in_place, cholesky_solve, lu_in_place, lu_solve};
+use super::dense::{
+    cholesky_in_place, cholesky_solve, lu_in_place, lu_solve, ridged_cholesky_solve,
+};
 use super::newton::{BlockData, Smooth};
 
 /// One unknown's point on the graph of its optimality operator `M = Ψ + N_[l̂,ĥ]` (scaled
@@ -296,16 +298,9 @@ fn minty_why(
             }
         }
     }
-    let dmax = (0..m).fold(0.0_f64, |x, i| x.max(w.ata[i + i * m].abs()));
-    let reg = 1e-13 * dmax.max(1e-300);
-    for i in 0..m {
-        w.ata[i + i * m] += reg;
-    }
-    if !cholesky_in_place(&mut w.ata, m) {
+    if !ridged_cholesky_solve(&mut w.ata, m, 1e-13, &w.atb, &mut w.mu) {
         return "m-chol";
     }
-    w.mu.copy_from_slice(&w.atb);
-    cholesky_solve(&w.ata, m, &mut w.mu);
     if w.mu.iter().any(|v| !v.is_finite()) {
         return "m-mu";
     }

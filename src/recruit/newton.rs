@@ -16,7 +16,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
 use super::blocks::Block;
-use super::dense::{cholesky_in_place, cholesky_solve};
+use super::dense::{add_relative_ridge, cholesky_in_place, cholesky_solve, ridged_cholesky_solve};
 use super::minty_newton::{MintyWork, minty_newton};
 use super::problem::{Frame, RecruitProblem};
 
@@ -280,16 +280,9 @@ fn newton_why(
                 }
             }
         }
-        let dmax = (0..m).fold(0.0_f64, |x, i| x.max(w.h[i + i * m].abs()));
-        let reg = 1e-14 * dmax.max(1e-300);
-        for i in 0..m {
-            w.h[i + i * m] += reg;
-        }
-        if !cholesky_in_place(&mut w.h, m) {
+        if !ridged_cholesky_solve(&mut w.h, m, 1e-14, &w.res, &mut w.step) {
             return "cholesky";
         }
-        w.step.copy_from_slice(&w.res);
-        cholesky_solve(&w.h, m, &mut w.step);
         let slope: f64 = w.res.iter().zip(&w.step).map(|(r, s)| r * s).sum();
         let mut t = 1.0;
         let mut accepted = false;
@@ -400,10 +393,7 @@ pub(crate) fn try_cold(
             }
         }
     }
-    let dmax = (0..m).fold(0.0_f64, |x, i| x.max(w.h[i + i * m].abs()));
-    for i in 0..m {
-        w.h[i + i * m] += 1e-12 * dmax.max(1e-300);
-    }
+    add_relative_ridge(&mut w.h, m, 1e-12);
     if !cholesky_in_place(&mut w.h, m) {
         return false;
     }

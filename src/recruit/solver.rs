@@ -99,6 +99,25 @@ struct Acc {
     certified: bool,
 }
 
+impl Acc {
+    /// Takes a block's Clarabel min/max strict-step solution `local` (in block order) into the
+    /// frame's activities `a`, adding its iterations and status; a Clarabel solution is not
+    /// certified.
+    fn take_strict(
+        &mut self,
+        block: &Block,
+        local: &[f64],
+        iterations: u32,
+        status: SolverStatus,
+        a: &mut [f64],
+    ) {
+        self.iterations += iterations;
+        self.status = self.status.max(SolveStatus::from_clarabel(status));
+        self.certified = false;
+        block.scatter(local, a);
+    }
+}
+
 /// A block's solver of record. The Clarabel programs are built from the template frame on the
 /// block's first frame that the shortcuts do not certify (never, on most trials), so that a
 /// workspace is cheap to create; they are the same whenever they are built.
@@ -341,9 +360,7 @@ impl Recruiter {
                             newton::try_cold(sm, &self.problem, block, frame, ub, &mut bws.scratch)
                         }
                     {
-                        for (k, &j) in block.unknowns.iter().enumerate() {
-                            a[j] = bws.scratch.a[k];
-                        }
+                        block.scatter(&bws.scratch.a, a);
                         acc.status = acc.status.max(SolveStatus::FastPath);
                         done = true;
                     }
@@ -389,9 +406,7 @@ impl Recruiter {
                     }
                 }
                 Primary::Strict(_) if matches!(lex, Some(LexOutcome::Certified { .. })) => {
-                    for (k, &j) in block.unknowns.iter().enumerate() {
-                        a[j] = bws.lex.a[k];
-                    }
+                    block.scatter(&bws.lex.a, a);
                     acc.status = acc.status.max(SolveStatus::FastPath);
                 }
                 Primary::Strict(_) if lex == Some(LexOutcome::InfeasibleCertified) => {
@@ -407,14 +422,7 @@ impl Recruiter {
                             iterations: it,
                             status: st,
                             ..
-                        } => {
-                            acc.iterations += it;
-                            acc.status = acc.status.max(SolveStatus::from_clarabel(st));
-                            acc.certified = false;
-                            for (k, &j) in block.unknowns.iter().enumerate() {
-                                a[j] = loc[k];
-                            }
-                        }
+                        } => acc.take_strict(block, &loc, it, st, a),
                         StrictOutcome::Infeasible(st) => infeasible = Some(st),
                         StrictOutcome::Failed(st) => {
                             return Err(fail(
@@ -540,9 +548,7 @@ impl Recruiter {
             )
         {
             acc.status = acc.status.max(SolveStatus::FastPath);
-            for (k, &j) in block.unknowns.iter().enumerate() {
-                a[j] = bws.lex.a[k];
-            }
+            block.scatter(&bws.lex.a, a);
             return Ok(());
         }
         let fb = self.program(&mut bws.fallback, block, Form::StrictStep, false)?;
@@ -554,12 +560,7 @@ impl Recruiter {
                 status: st,
                 ..
             } => {
-                acc.iterations += it;
-                acc.status = acc.status.max(SolveStatus::from_clarabel(st));
-                acc.certified = false;
-                for (k, &j) in block.unknowns.iter().enumerate() {
-                    a[j] = loc[k];
-                }
+                acc.take_strict(block, &loc, it, st, a);
                 Ok(())
             }
             StrictOutcome::Infeasible(st) | StrictOutcome::Failed(st) => Err(fail(
