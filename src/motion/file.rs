@@ -22,19 +22,61 @@ use crate::io::MAX_MAGNITUDE;
 /// [`read_sto`] (case-insensitive). Any other extension is an error listing the supported ones.
 pub fn read_table(path: impl AsRef<Path>) -> Result<Table, MotionError> {
     let path = path.as_ref();
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    match ext.as_str() {
-        "csv" => read_csv(path),
-        "mot" | "sto" => read_sto(path),
-        _ => Err(MotionError::Extension {
-            file: path.display().to_string(),
-            extension: ext,
-        }),
+    match TableFormat::of(path)? {
+        TableFormat::Csv => read_csv(path),
+        TableFormat::Sto => read_sto(path),
     }
+}
+
+/// The two table formats, told apart by the file's extension (case-insensitive).
+enum TableFormat {
+    /// `.csv`.
+    Csv,
+    /// OpenSim's `.sto` / `.mot`.
+    Sto,
+}
+
+impl TableFormat {
+    /// The format of `path`; any other extension is an error listing the supported ones.
+    fn of(path: &Path) -> Result<Self, MotionError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        match ext.as_str() {
+            "csv" => Ok(TableFormat::Csv),
+            "mot" | "sto" => Ok(TableFormat::Sto),
+            _ => Err(MotionError::Extension {
+                file: path.display().to_string(),
+                extension: ext,
+            }),
+        }
+    }
+}
+
+/// A header count (`nRows`, `nColumns`: the value declared and its line, if any) must match
+/// what the file holds.
+fn check_count(
+    file: &str,
+    declared: Option<(usize, usize)>,
+    what: &'static str,
+    key: &'static str,
+    found: usize,
+) -> Result<(), MotionError> {
+    if let Some((declared, line)) = declared
+        && declared != found
+    {
+        return Err(MotionError::Count {
+            file: file.to_string(),
+            line,
+            what,
+            key,
+            declared,
+            found,
+        });
+    }
+    Ok(())
 }
 
 fn read_text(path: &Path) -> Result<String, MotionError> {
@@ -146,18 +188,13 @@ pub fn parse_sto(text: &str, source: &str) -> Result<Table, MotionError> {
         labels.split_whitespace().map(str::to_string).collect()
     };
     check_labels(&file, label_line, &labels)?;
-    if let Some((declared, line)) = n_cols
-        && declared != labels.len()
-    {
-        return Err(MotionError::Count {
-            file,
-            line,
-            what: "labels (time included)",
-            key: "nColumns",
-            declared,
-            found: labels.len(),
-        });
-    }
+    check_count(
+        &file,
+        n_cols,
+        "labels (time included)",
+        "nColumns",
+        labels.len(),
+    )?;
     let ncol = labels.len() - 1;
     table.names = labels[1..].to_vec();
     table.data = vec![Vec::new(); ncol];
@@ -176,18 +213,7 @@ pub fn parse_sto(text: &str, source: &str) -> Result<Table, MotionError> {
         }
         push_row(&mut table, &labels, no, &row)?;
     }
-    if let Some((declared, line)) = n_rows
-        && declared != table.rows()
-    {
-        return Err(MotionError::Count {
-            file,
-            line,
-            what: "data rows",
-            key: "nRows",
-            declared,
-            found: table.rows(),
-        });
-    }
+    check_count(&file, n_rows, "data rows", "nRows", table.rows())?;
     require_rows(file, table)
 }
 
@@ -447,6 +473,19 @@ pub(crate) fn push_f64(buf: &mut String, v: f64) {
     }
 }
 
+/// Checks the shape of a table about to be written and creates its file: the file's name (for
+/// errors) and the writer.
+fn create_table<C: AsRef<[f64]>>(
+    path: &Path,
+    time: &[f64],
+    labels: &[impl AsRef<str>],
+    columns: &[C],
+) -> Result<(String, std::io::BufWriter<std::fs::File>), MotionError> {
+    let file = path.display().to_string();
+    check_shape(&file, time, labels, columns)?;
+    Ok((file, create(path)?))
+}
+
 fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>, MotionError> {
     std::fs::File::create(path)
         .map(std::io::BufWriter::new)
@@ -470,14 +509,11 @@ pub fn write_sto<C: AsRef<[f64]>>(
     columns: &[C],
     in_degrees: bool,
 ) -> Result<(), MotionError> {
-    let path = path.as_ref();
-    let file = path.display().to_string();
-    check_shape(&file, time, labels, columns)?;
+    let (file, mut w) = create_table(path.as_ref(), time, labels, columns)?;
     let io = |source| MotionError::Io {
         file: file.clone(),
         source,
     };
-    let mut w = create(path)?;
     let name = if name.trim().is_empty() {
         "recruit"
     } else {
@@ -518,14 +554,11 @@ pub fn write_csv<C: AsRef<[f64]>>(
     labels: &[impl AsRef<str>],
     columns: &[C],
 ) -> Result<(), MotionError> {
-    let path = path.as_ref();
-    let file = path.display().to_string();
-    check_shape(&file, time, labels, columns)?;
+    let (file, mut w) = create_table(path.as_ref(), time, labels, columns)?;
     let io = |source| MotionError::Io {
         file: file.clone(),
         source,
     };
-    let mut w = create(path)?;
     for c in comments {
         for l in c.lines() {
             writeln!(w, "# {l}").map_err(io)?;
@@ -560,14 +593,9 @@ pub fn write_csv<C: AsRef<[f64]>>(
 /// `inDegrees` from [`Table::in_degrees`] (no when unknown).
 pub fn write_table(path: impl AsRef<Path>, table: &Table) -> Result<(), MotionError> {
     let path = path.as_ref();
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    match ext.as_str() {
-        "csv" => write_csv(path, &[], &table.time, &table.names, &table.data),
-        "mot" | "sto" => {
+    match TableFormat::of(path)? {
+        TableFormat::Csv => write_csv(path, &[], &table.time, &table.names, &table.data),
+        TableFormat::Sto => {
             let name = path
                 .file_stem()
                 .and_then(|s| s.to_str())
@@ -581,10 +609,6 @@ pub fn write_table(path: impl AsRef<Path>, table: &Table) -> Result<(), MotionEr
                 table.in_degrees.unwrap_or(false),
             )
         }
-        _ => Err(MotionError::Extension {
-            file: path.display().to_string(),
-            extension: ext,
-        }),
     }
 }
 

@@ -45,6 +45,34 @@ fn check_knots(x: &[f64], y: &[f64], min: usize, what: &str) -> Result<(), Motio
 
 /// Index of the interval `[x[i], x[i+1]]` holding `t` (the end intervals for `t` outside).
 #[inline]
+/// The piece of a piecewise polynomial on knots `x` that holds `t`, and `t`'s offset into it;
+/// `None` exactly at the last knot, where the splines return their stored end values.
+fn piece(x: &[f64], t: f64) -> Option<(usize, f64)> {
+    if t == x[x.len() - 1] {
+        return None;
+    }
+    let i = interval(x, t);
+    Some((i, t - x[i]))
+}
+
+/// `value`, `first` and `second` of a spline type, from its `eval(t) -> (f, f', f'')`.
+macro_rules! value_and_derivatives {
+    () => {
+        /// Value at `t`.
+        pub fn value(&self, t: f64) -> f64 {
+            self.eval(t).0
+        }
+        /// First derivative at `t`.
+        pub fn first(&self, t: f64) -> f64 {
+            self.eval(t).1
+        }
+        /// Second derivative at `t`.
+        pub fn second(&self, t: f64) -> f64 {
+            self.eval(t).2
+        }
+    };
+}
+
 fn interval(x: &[f64], t: f64) -> usize {
     let n = x.len();
     if t <= x[0] {
@@ -173,11 +201,9 @@ impl CubicSpline {
 
     /// Value, first and second derivative at `t`.
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
-        if t == self.x[self.x.len() - 1] {
+        let Some((i, s)) = piece(&self.x, t) else {
             return self.end;
-        }
-        let i = interval(&self.x, t);
-        let s = t - self.x[i];
+        };
         let [a, b, c, d] = self.c[i];
         (
             a + s * (b + s * (c + s * d)),
@@ -185,18 +211,7 @@ impl CubicSpline {
             2.0 * c + 6.0 * d * s,
         )
     }
-    /// Value at `t`.
-    pub fn value(&self, t: f64) -> f64 {
-        self.eval(t).0
-    }
-    /// First derivative at `t`.
-    pub fn first(&self, t: f64) -> f64 {
-        self.eval(t).1
-    }
-    /// Second derivative at `t`.
-    pub fn second(&self, t: f64) -> f64 {
-        self.eval(t).2
-    }
+    value_and_derivatives!();
 }
 
 /// A piecewise-quintic interpolant of `(x[i], y[i])`.
@@ -346,29 +361,16 @@ impl QuinticSpline {
 
     /// Value, first and second derivative at `t`.
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
-        if t == self.x[self.x.len() - 1] {
+        let Some((i, s)) = piece(&self.x, t) else {
             return self.end;
-        }
-        let i = interval(&self.x, t);
-        let s = t - self.x[i];
+        };
         let c = &self.c[i];
         let v = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
         let d1 = c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])));
         let d2 = 2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]));
         (v, d1, d2)
     }
-    /// Value at `t`.
-    pub fn value(&self, t: f64) -> f64 {
-        self.eval(t).0
-    }
-    /// First derivative at `t`.
-    pub fn first(&self, t: f64) -> f64 {
-        self.eval(t).1
-    }
-    /// Second derivative at `t`.
-    pub fn second(&self, t: f64) -> f64 {
-        self.eval(t).2
-    }
+    value_and_derivatives!();
     /// Third derivative at `t`.
     pub fn third(&self, t: f64) -> f64 {
         let i = interval(&self.x, t);
