@@ -1,9 +1,9 @@
 //! What the afferent models have in common: the kind, the signal they transduce, and the linear
 //! ones' realisation.
 
-use super::realisation::Cascade;
+use super::realisation::{Cascade, RealisationError, Section};
 use super::rolloff::Rolloff;
-use super::transfer::Rational;
+use super::transfer::{Polynomial, Rational};
 
 /// The afferent classes of seed §3.2.3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -76,6 +76,35 @@ pub struct LinearAfferent {
 }
 
 impl LinearAfferent {
+    /// A spindle afferent whose `printed` form is made proper by `rolloff`: realised as the
+    /// first-order `sections`, then `zeros·R_num(s)/(s + p)^m` (the remaining zeros over the
+    /// roll-off's poles), with gain `gain`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn rolled_off(
+        kind: AfferentKind,
+        printed: Rational,
+        gain: f64,
+        rolloff: Rolloff,
+        mut sections: Vec<Section>,
+        zeros: Polynomial,
+        mean_rate: f64,
+        emg_gain: f64,
+    ) -> Result<Self, RealisationError> {
+        sections.push(Section::new(
+            zeros.mul(&rolloff.numerator()),
+            rolloff.pole,
+            rolloff.poles,
+        )?);
+        Ok(LinearAfferent {
+            kind,
+            printed,
+            rolloff: Some(rolloff),
+            realisation: Cascade { gain, sections },
+            mean_rate,
+            emg_gain,
+        })
+    }
+
     /// Number of filter states.
     pub fn order(&self) -> usize {
         self.realisation.order()

@@ -2,7 +2,7 @@
 //! Poppele, made proper).
 
 use super::afferent::{AfferentKind, LinearAfferent};
-use super::realisation::{Cascade, RealisationError, Section};
+use super::realisation::{RealisationError, Section};
 use super::rolloff::Rolloff;
 use super::transfer::{Polynomial, Rational};
 
@@ -107,22 +107,16 @@ impl ChenPoppele {
         let sections = vec![
             Section::new(Polynomial::factor(0.0), 0.04, 1)?,
             Section::new(Polynomial::factor(0.4), 0.8, 1)?,
-            Section::new(
-                Polynomial::from_factors(&[self.middle_zero(), 44.0]).mul(&rolloff.numerator()),
-                rolloff.pole,
-                rolloff.poles,
-            )?,
         ];
-        Ok(LinearAfferent {
-            kind: AfferentKind::Ia,
-            printed: self.printed(),
-            rolloff: Some(rolloff),
-            realisation: Cascade {
-                gain: self.gain,
-                sections,
-            },
-            mean_rate: self.mean_rate,
-            emg_gain: self.emg_gain,
-        })
+        LinearAfferent::rolled_off(
+            AfferentKind::Ia,
+            self.printed(),
+            self.gain,
+            rolloff,
+            sections,
+            Polynomial::from_factors(&[self.middle_zero(), 44.0]),
+            self.mean_rate,
+            self.emg_gain,
+        )
     }
 }

@@ -2,7 +2,7 @@
 //! (Poppele & Bouwman 1970, made proper).
 
 use super::afferent::{AfferentKind, LinearAfferent};
-use super::realisation::{Cascade, RealisationError, Section};
+use super::realisation::{RealisationError, Section};
 use super::rolloff::Rolloff;
 use super::transfer::{Polynomial, Rational};
 
@@ -74,24 +74,15 @@ impl PoppeleBouwman {
             poles: 3,
             relative_degree: 1,
         };
-        let sections = vec![
-            Section::new(Polynomial::factor(0.4), 0.8, 1)?,
-            Section::new(
-                Polynomial::factor(11.0).mul(&rolloff.numerator()),
-                rolloff.pole,
-                rolloff.poles,
-            )?,
-        ];
-        Ok(LinearAfferent {
-            kind: AfferentKind::II,
-            printed: self.printed(),
-            rolloff: Some(rolloff),
-            realisation: Cascade {
-                gain: self.gain,
-                sections,
-            },
-            mean_rate: self.mean_rate,
-            emg_gain: self.emg_gain,
-        })
+        LinearAfferent::rolled_off(
+            AfferentKind::II,
+            self.printed(),
+            self.gain,
+            rolloff,
+            vec![Section::new(Polynomial::factor(0.4), 0.8, 1)?],
+            Polynomial::factor(11.0),
+            self.mean_rate,
+            self.emg_gain,
+        )
     }
 }
