@@ -338,6 +338,23 @@ pub fn save_figures(
         .collect()
 }
 
+/// Writes each `(name, text)` as the file `dir/name`, appending the paths written to `files`.
+pub(crate) fn write_texts(
+    dir: &Path,
+    texts: [(&str, String); 2],
+    files: &mut Vec<PathBuf>,
+) -> Result<(), PipelineError> {
+    for (name, text) in texts {
+        let p = dir.join(name);
+        std::fs::write(&p, text).map_err(|source| PipelineError::Io {
+            path: p.display().to_string(),
+            source,
+        })?;
+        files.push(p);
+    }
+    Ok(())
+}
+
 /// Creates an output folder.
 pub fn create_dir(dir: &Path) -> Result<(), PipelineError> {
     std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {

@@ -37,6 +37,30 @@ impl Comparison {
                 .colour(rgb),
             )
         };
+        // A figure of force panels, one per muscle, each overlaying `series_of(muscle)`.
+        let force_figure = |stem: String,
+                            title: String,
+                            muscles: &[String],
+                            x_label: String,
+                            series_of: &dyn Fn(&str) -> Vec<Series>| {
+            let panels: Vec<Panel> = muscles
+                .iter()
+                .map(|m| Panel {
+                    title: m.clone(),
+                    x_label: x_label.clone(),
+                    y_label: "force (N)".into(),
+                    series: series_of(m),
+                    ..Default::default()
+                })
+                .map(note_unrecruited)
+                .collect();
+            let (rows, cols) = grid(panels.len());
+            (
+                stem,
+                Figure::new(title, rows, cols, panels),
+                (440 * cols as u32, 300 * rows as u32 + 40),
+            )
+        };
         // (a) setups overlaid.
         if self.setups.len() > 1 {
             for crit in self.criteria() {
@@ -53,14 +77,20 @@ impl Comparison {
                 } else {
                     "% of each setup's window".into()
                 };
-                let panels: Vec<Panel> = muscles
-                    .iter()
-                    .map(|m| Panel {
-                        title: m.clone(),
-                        x_label: xl.clone(),
-                        y_label: "force (N)".into(),
-                        series: runs
-                            .iter()
+                out.push(force_figure(
+                    format!("forces_by_setup_{}", file_stem(&crit)),
+                    format!(
+                        "Muscle forces by setup, criterion {crit}{}",
+                        if same_phase {
+                            phase_note(&self.setups[0].phase)
+                        } else {
+                            String::new()
+                        }
+                    ),
+                    &muscles,
+                    xl,
+                    &|m| {
+                        runs.iter()
                             .filter_map(|r| {
                                 force_series(
                                     r,
@@ -69,28 +99,8 @@ impl Comparison {
                                     PALETTE[r.setup % PALETTE.len()],
                                 )
                             })
-                            .collect(),
-                        ..Default::default()
-                    })
-                    .map(note_unrecruited)
-                    .collect();
-                let (rows, cols) = grid(panels.len());
-                out.push((
-                    format!("forces_by_setup_{}", file_stem(&crit)),
-                    Figure::new(
-                        format!(
-                            "Muscle forces by setup, criterion {crit}{}",
-                            if same_phase {
-                                phase_note(&self.setups[0].phase)
-                            } else {
-                                String::new()
-                            }
-                        ),
-                        rows,
-                        cols,
-                        panels,
-                    ),
-                    (440 * cols as u32, 300 * rows as u32 + 40),
+                            .collect()
+                    },
                 ));
             }
         }
@@ -112,36 +122,22 @@ impl Comparison {
             };
             // (b) criteria overlaid.
             if runs.len() > 1 && !own.is_empty() {
-                let panels: Vec<Panel> = own
-                    .iter()
-                    .map(|m| Panel {
-                        title: m.clone(),
-                        x_label: x_label(&cs.phase),
-                        y_label: "force (N)".into(),
-                        series: runs
-                            .iter()
+                out.push(force_figure(
+                    format!("forces_{}", file_stem(&cs.name)),
+                    format!(
+                        "{}: muscle forces by criterion{}",
+                        cs.name,
+                        phase_note(&cs.phase)
+                    ),
+                    &own,
+                    x_label(&cs.phase),
+                    &|m| {
+                        runs.iter()
                             .filter_map(|r| {
                                 force_series(r, m, r.criterion.label.clone(), colour_of(r))
                             })
-                            .collect(),
-                        ..Default::default()
-                    })
-                    .map(note_unrecruited)
-                    .collect();
-                let (rows, cols) = grid(panels.len());
-                out.push((
-                    format!("forces_{}", file_stem(&cs.name)),
-                    Figure::new(
-                        format!(
-                            "{}: muscle forces by criterion{}",
-                            cs.name,
-                            phase_note(&cs.phase)
-                        ),
-                        rows,
-                        cols,
-                        panels,
-                    ),
-                    (440 * cols as u32, 300 * rows as u32 + 40),
+                            .collect()
+                    },
                 ));
             }
             // (c) activity against normative EMG.

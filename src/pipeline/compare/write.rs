@@ -17,17 +17,14 @@ pub fn write_compare_outputs(
 ) -> Result<Vec<PathBuf>, PipelineError> {
     create_dir(dir)?;
     let mut files = Vec::new();
-    for (name, text) in [
-        ("comparison.csv", c.to_csv()),
-        ("comparison.md", c.to_markdown()),
-    ] {
-        let p = dir.join(name);
-        std::fs::write(&p, text).map_err(|source| PipelineError::Io {
-            path: p.display().to_string(),
-            source,
-        })?;
-        files.push(p);
-    }
+    super::super::output::write_texts(
+        dir,
+        [
+            ("comparison.csv", c.to_csv()),
+            ("comparison.md", c.to_markdown()),
+        ],
+        &mut files,
+    )?;
     let columns: Vec<String> = [
         "setup",
         "criterion",

@@ -10,6 +10,38 @@ fn fmt_opt(v: Option<f64>) -> String {
     v.map(|x| format!("{x:.4}")).unwrap_or_default()
 }
 
+/// A run's result cells in `feedback.md`'s tables: max error (°), time to 1° (s), feedback
+/// share, overloaded frames and status; only the status (the error) for a failed run.
+fn result_cells(r: &StudyRun) -> [String; 5] {
+    match &r.result {
+        Ok(res) => [
+            format!("{:.3}", res.replay.metrics.max.to_degrees()),
+            fmt_opt(
+                res.replay
+                    .metrics
+                    .time_to_1deg
+                    .map(|t| t - res.replay.window.0),
+            ),
+            format!("{:.3}", res.feedback_share),
+            res.overloaded_frames().to_string(),
+            res.replay.status.describe(),
+        ],
+        Err(e) => [
+            String::new(),
+            String::new(),
+            String::new(),
+            String::new(),
+            e.clone(),
+        ],
+    }
+}
+
+/// A Markdown table's header row and separator.
+fn table_head(s: &mut String, columns: &[&str]) {
+    let _ = writeln!(s, "| {} |", columns.join(" | "));
+    let _ = writeln!(s, "|{}", "---|".repeat(columns.len()));
+}
+
 fn run_label(r: &StudyRun) -> String {
     format!("{}_x{}_{}_N{}", r.afferents, r.scale, r.delays, r.samples)
 }
@@ -111,33 +143,21 @@ impl FeedbackStudy {
             self.wall_s
         );
         let _ = writeln!(s, "## The grid\n");
-        let _ = writeln!(
-            s,
-            "| afferents | scale | delays | max error (°) | time to 1° (s) | feedback share | overloaded frames | status |"
+        table_head(
+            &mut s,
+            &[
+                "afferents",
+                "scale",
+                "delays",
+                "max error (°)",
+                "time to 1° (s)",
+                "feedback share",
+                "overloaded frames",
+                "status",
+            ],
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
         for r in &self.runs {
-            let (err, t1, share, ov, st) = match &r.result {
-                Ok(res) => (
-                    format!("{:.3}", res.replay.metrics.max.to_degrees()),
-                    fmt_opt(
-                        res.replay
-                            .metrics
-                            .time_to_1deg
-                            .map(|t| t - res.replay.window.0),
-                    ),
-                    format!("{:.3}", res.feedback_share),
-                    res.overloaded_frames().to_string(),
-                    res.replay.status.describe(),
-                ),
-                Err(e) => (
-                    String::new(),
-                    String::new(),
-                    String::new(),
-                    String::new(),
-                    e.clone(),
-                ),
-            };
+            let [err, t1, share, ov, st] = result_cells(r);
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {err} | {t1} | {share} | {ov} | {st} |",
@@ -148,11 +168,14 @@ impl FeedbackStudy {
             s,
             "\n## Log scan of the gain scale, then bisection of the first bracket\n"
         );
-        let _ = writeln!(
-            s,
-            "| afferents | scan: scale → max error (°) | first bracket (fails, holds 1°) |"
+        table_head(
+            &mut s,
+            &[
+                "afferents",
+                "scan: scale → max error (°)",
+                "first bracket (fails, holds 1°)",
+            ],
         );
-        let _ = writeln!(s, "|---|---|---|");
         for a in &self.answers {
             let scan: Vec<String> = a
                 .scan
@@ -195,26 +218,20 @@ impl FeedbackStudy {
             }
         }
         let _ = writeln!(s, "\n## The seed's sample counts\n");
-        let _ = writeln!(
-            s,
-            "| N | afferents | scale | max error (°) | time to 1° (s) | overloaded frames | status |"
+        table_head(
+            &mut s,
+            &[
+                "N",
+                "afferents",
+                "scale",
+                "max error (°)",
+                "time to 1° (s)",
+                "overloaded frames",
+                "status",
+            ],
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
         for r in &self.seed_runs {
-            let (err, t1, ov, st) = match &r.result {
-                Ok(res) => (
-                    format!("{:.3}", res.replay.metrics.max.to_degrees()),
-                    fmt_opt(
-                        res.replay
-                            .metrics
-                            .time_to_1deg
-                            .map(|t| t - res.replay.window.0),
-                    ),
-                    res.overloaded_frames().to_string(),
-                    res.replay.status.describe(),
-                ),
-                Err(e) => (String::new(), String::new(), String::new(), e.clone()),
-            };
+            let [err, t1, _, ov, st] = result_cells(r);
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {err} | {t1} | {ov} | {st} |",

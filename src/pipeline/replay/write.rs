@@ -30,17 +30,14 @@ pub fn write_replay_outputs(
         w.flush().map_err(|e| io_err(&path, e))?;
     }
     files.push(path);
-    for (name, text) in [
-        ("diagnosis.json", result.diagnosis_json()),
-        ("diagnosis.md", result.diagnosis_markdown()),
-    ] {
-        let p = dir.join(name);
-        std::fs::write(&p, text).map_err(|source| PipelineError::Io {
-            path: p.display().to_string(),
-            source,
-        })?;
-        files.push(p);
-    }
+    crate::pipeline::output::write_texts(
+        dir,
+        [
+            ("diagnosis.json", result.diagnosis_json()),
+            ("diagnosis.md", result.diagnosis_markdown()),
+        ],
+        &mut files,
+    )?;
     let rtol = result
         .runs
         .iter()
