@@ -11,6 +11,53 @@ pub type Vec3 = Vector3<f64>;
 /// 3×3 matrix of `f64`.
 pub type Mat3 = Matrix3<f64>;
 
+/// The parts both spatial vector types share: the 6-vector view and the component-wise sums
+/// and differences of their angular and linear parts.
+macro_rules! spatial_vector {
+    ($T:ident, $layout:literal) => {
+        impl $T {
+            #[doc = concat!("As a 6-vector ", $layout, ".")]
+            pub fn to_vector(&self) -> nalgebra::Vector6<f64> {
+                nalgebra::Vector6::new(
+                    self.angular.x,
+                    self.angular.y,
+                    self.angular.z,
+                    self.linear.x,
+                    self.linear.y,
+                    self.linear.z,
+                )
+            }
+        }
+
+        impl std::ops::Add for $T {
+            type Output = $T;
+            fn add(self, o: $T) -> $T {
+                $T {
+                    angular: self.angular + o.angular,
+                    linear: self.linear + o.linear,
+                }
+            }
+        }
+
+        impl std::ops::AddAssign for $T {
+            fn add_assign(&mut self, o: $T) {
+                self.angular += o.angular;
+                self.linear += o.linear;
+            }
+        }
+
+        impl std::ops::Sub for $T {
+            type Output = $T;
+            fn sub(self, o: $T) -> $T {
+                $T {
+                    angular: self.angular - o.angular,
+                    linear: self.linear - o.linear,
+                }
+            }
+        }
+    };
+}
+
 /// A spatial motion vector `[ω; v]` (rad/s and m/s, or their time derivatives).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Motion {
@@ -67,45 +114,9 @@ impl Motion {
             linear: self.linear * s,
         }
     }
-    /// As a 6-vector `[ω; v]`.
-    pub fn to_vector(&self) -> nalgebra::Vector6<f64> {
-        nalgebra::Vector6::new(
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-        )
-    }
 }
 
-impl std::ops::Add for Motion {
-    type Output = Motion;
-    fn add(self, o: Motion) -> Motion {
-        Motion {
-            angular: self.angular + o.angular,
-            linear: self.linear + o.linear,
-        }
-    }
-}
-
-impl std::ops::AddAssign for Motion {
-    fn add_assign(&mut self, o: Motion) {
-        self.angular += o.angular;
-        self.linear += o.linear;
-    }
-}
-
-impl std::ops::Sub for Motion {
-    type Output = Motion;
-    fn sub(self, o: Motion) -> Motion {
-        Motion {
-            angular: self.angular - o.angular,
-            linear: self.linear - o.linear,
-        }
-    }
-}
+spatial_vector!(Motion, "`[ω; v]`");
 
 impl Force {
     /// The zero force.
@@ -128,17 +139,6 @@ impl Force {
     pub fn moment_about(&self, x: &Vec3) -> Vec3 {
         self.angular - x.cross(&self.linear)
     }
-    /// As a 6-vector `[n; f]`.
-    pub fn to_vector(&self) -> nalgebra::Vector6<f64> {
-        nalgebra::Vector6::new(
-            self.angular.x,
-            self.angular.y,
-            self.angular.z,
-            self.linear.x,
-            self.linear.y,
-            self.linear.z,
-        )
-    }
     /// From a 6-vector `[n; f]`.
     pub fn from_vector(v: &nalgebra::Vector6<f64>) -> Self {
         Self {
@@ -148,32 +148,7 @@ impl Force {
     }
 }
 
-impl std::ops::Add for Force {
-    type Output = Force;
-    fn add(self, o: Force) -> Force {
-        Force {
-            angular: self.angular + o.angular,
-            linear: self.linear + o.linear,
-        }
-    }
-}
-
-impl std::ops::AddAssign for Force {
-    fn add_assign(&mut self, o: Force) {
-        self.angular += o.angular;
-        self.linear += o.linear;
-    }
-}
-
-impl std::ops::Sub for Force {
-    type Output = Force;
-    fn sub(self, o: Force) -> Force {
-        Force {
-            angular: self.angular - o.angular,
-            linear: self.linear - o.linear,
-        }
-    }
-}
+spatial_vector!(Force, "`[n; f]`");
 
 impl std::ops::SubAssign for Force {
     fn sub_assign(&mut self, o: Force) {
