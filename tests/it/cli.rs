@@ -2,7 +2,7 @@
 //! errors (exit code 2, a message naming the file) on bad input.
 
 use crate::common;
-use common::cli::{recruit, scratch, text};
+use common::cli::{recruit, recruit_id, scratch, text};
 use std::path::Path;
 
 #[test]
@@ -35,14 +35,7 @@ fn help_teaches_conventions_and_outputs() {
 #[test]
 fn id_on_shipped_data_writes_tables_and_plots() {
     let out = scratch("cli", "id");
-    let o = recruit(&[
-        "id",
-        "--model",
-        "data/models/seed.toml",
-        "--motion",
-        "data/motion/subject01-walk.csv",
-        "--grf",
-        "data/motion/subject01-walk.csv",
+    let o = recruit_id(&[
         "--compare-winter",
         "data/reference/winter_normal.csv",
         "--out",

@@ -3,6 +3,7 @@
 //! differences of velocities, and moment arms against −∂L/∂q.
 
 use crate::common;
+use common::kinematics::{ground_accelerations, ground_velocities};
 use common::random_model::{Rng, random_model};
 use recruit::dynamics::*;
 use recruit::muscle::path::{PathWorkspace, path_geometry, path_length};
@@ -78,17 +79,6 @@ fn forward_dynamics_inverts_inverse_dynamics() {
     }
 }
 
-/// Spatial velocity of every body in ground coordinates.
-fn ground_velocities(model: &recruit::model::Model, ws: &Workspace) -> Vec<[f64; 6]> {
-    (1..model.bodies.len())
-        .map(|b| {
-            let v = ws.x_ground[b].inverse_apply_motion(&ws.velocity[b]);
-            let v = v.to_vector();
-            [v[0], v[1], v[2], v[3], v[4], v[5]]
-        })
-        .collect()
-}
-
 #[test]
 fn kinematic_accelerations_match_finite_differences() {
     // Along q(t) = q0 + u0 t + a t²/2, the ground-frame spatial acceleration is the time
@@ -100,13 +90,7 @@ fn kinematic_accelerations_match_finite_differences() {
         let mut rng = Rng(seed + 55);
         let (q0, u0, a) = random_state(&mut rng, n);
         forward_kinematics(&model, &mut ws, &q0, &u0, &a);
-        let acc: Vec<_> = (1..model.bodies.len())
-            .map(|b| {
-                ws.x_ground[b]
-                    .inverse_apply_motion(&ws.acceleration[b])
-                    .to_vector()
-            })
-            .collect();
+        let acc = ground_accelerations(&model, &ws);
         let h = 1e-5;
         let at = |t: f64, ws: &mut Workspace| {
             let q: Vec<f64> = (0..n)
@@ -243,28 +227,17 @@ fn seed_two_segment_moment_arm_is_reproduced() {
             location: loc,
             kind: PathPointSpecKind::Fixed,
         };
-        mb.muscles.push(MuscleSpec {
-            muscle: Muscle {
-                name: "m".into(),
-                path: vec![],
-                max_isometric_force: 1.0,
-                optimal_fiber_length: 0.1,
-                tendon_slack_length: 0.1,
-                pennation_angle: 0.0,
-                max_contraction_velocity: 10.0,
-                min_control: 0.0,
-                max_control: 1.0,
-                model_kind: MuscleModelKind::Generic,
-                alternative_paths: vec![],
-            },
-            // Origin on segment 1 at distance X along +x; insertion on segment 2 at distance Y
-            // along its +y, which the pin turns by θ = −α towards +x.
-            path: vec![
+        // Origin on segment 1 at distance X along +x; insertion on segment 2 at distance Y
+        // along its +y, which the pin turns by θ = −α towards +x.
+        mb.muscles.push(crate::common::models::generic_muscle(
+            "m",
+            1.0,
+            0.1,
+            vec![
                 pt("origin", "seg1", Vec3::new(x, 0.0, 0.0)),
                 pt("insertion", "seg2", Vec3::new(0.0, y, 0.0)),
             ],
-            alternative_paths: vec![],
-        });
+        ));
         let model = mb.build().unwrap();
         let mut ws = Workspace::new(&model);
         let mut pw = PathWorkspace::new(&model);

@@ -4,11 +4,8 @@
 
 use recruit::motion::{FilterSettings, OpenSimSettings, Processing, Side, read_table};
 use recruit::pipeline::{IdOptions, MotionSource, compare_with_winter, run_inverse_dynamics};
-use std::path::PathBuf;
 
-fn repo(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
-}
+use crate::common::cli::repo;
 
 #[test]
 fn seed_model_moments_correlate_with_winter() {

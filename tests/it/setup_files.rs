@@ -5,9 +5,7 @@ use recruit::pipeline::run_solve;
 use recruit::setup::{SetupError, read_setup};
 use std::path::{Path, PathBuf};
 
-fn repo(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
-}
+use crate::common::cli::repo;
 
 #[test]
 fn seed_setups_solve_on_a_bare_clone() {
@@ -90,11 +88,9 @@ fn opensim_walk_setup_solves_every_frame() {
     assert_eq!(r.summary().frames_failed, 0);
 }
 
+/// A fresh scratch folder for one of these tests.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("recruit-setup-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::cli::scratch("setup", name)
 }
 
 fn setup_text(extra_recruitment: &str) -> String {

@@ -17,6 +17,23 @@ pub fn recruit(args: &[&str]) -> Output {
         .expect("recruit runs")
 }
 
+/// Runs `recruit id` on the shipped seed model and walking trial, its ground reactions as the
+/// loads (`--model data/models/seed.toml --motion/--grf data/motion/subject01-walk.csv`),
+/// followed by `extra`.
+pub fn recruit_id(extra: &[&str]) -> Output {
+    let mut args = vec![
+        "id",
+        "--model",
+        "data/models/seed.toml",
+        "--motion",
+        "data/motion/subject01-walk.csv",
+        "--grf",
+        "data/motion/subject01-walk.csv",
+    ];
+    args.extend_from_slice(extra);
+    recruit(&args)
+}
+
 /// A fresh, empty scratch folder for one test (`tag` keeps test files apart).
 pub fn scratch(tag: &str, name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("recruit-{tag}-{}-{name}", std::process::id()));

@@ -3,6 +3,7 @@
 
 pub mod alloc;
 pub mod cli;
+pub mod kinematics;
 pub mod models;
 pub mod random_model;
 

@@ -1,12 +1,22 @@
 //! Constructed models and analytic trajectories shared by the dynamics and replay tests.
 #![allow(dead_code)]
 
+use recruit::dynamics::{Workspace, forward_kinematics, rnea};
 use recruit::model::{
     Body, Function, JointSpec, Model, ModelBuilder, Muscle, MuscleModelKind, MuscleSpec,
     PathPointSpec, PathPointSpecKind,
 };
-use recruit::replay::{AnalyticReference, Reference};
+use recruit::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry};
+use recruit::replay::{
+    AnalyticReference, ContinuousForces, ForceBuffers, ForceError, Reference, ReferenceState,
+};
 use recruit::spatial::{Mat3, Transform, Vec3};
+
+/// The shipped seed model, `data/models/seed.toml` (panics with the reader's message).
+pub fn seed_model() -> Model {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/models/seed.toml");
+    recruit::io::model_toml::read_model_toml(path).unwrap_or_else(|e| panic!("{e}"))
+}
 
 /// Standard gravity used by `ModelBuilder`, m/s².
 pub const G: f64 = 9.80665;
@@ -87,14 +97,22 @@ pub fn inverted_double_pendulum() -> Model {
     b.build().expect("valid inverted double pendulum")
 }
 
-fn muscle(name: &str, f0: f64, path: Vec<PathPointSpec>) -> MuscleSpec {
+/// A generic (rigid-tendon Hill) muscle spec along `path`: maximum isometric force `f0` (N),
+/// optimal fibre length 0.1 m, tendon slack length `tendon_slack` (m), no pennation, controls
+/// in [0, 1], no alternative paths.
+pub fn generic_muscle(
+    name: impl Into<String>,
+    f0: f64,
+    tendon_slack: f64,
+    path: Vec<PathPointSpec>,
+) -> MuscleSpec {
     MuscleSpec {
         muscle: Muscle {
             name: name.into(),
             path: vec![],
             max_isometric_force: f0,
             optimal_fiber_length: 0.1,
-            tendon_slack_length: 0.1,
+            tendon_slack_length: tendon_slack,
             pennation_angle: 0.0,
             max_contraction_velocity: 10.0,
             min_control: 0.0,
@@ -126,17 +144,19 @@ pub fn antagonist_arm() -> Model {
     b.joints.push(pin("elbow", "ground", "arm", Vec3::zeros()));
     let model = b.build().expect("valid arm");
     let mut mb = model.to_builder();
-    mb.muscles.push(muscle(
+    mb.muscles.push(generic_muscle(
         "flexor",
         2000.0,
+        0.1,
         vec![
             point("flexor_origin", "ground", 0.08, 0.05),
             point("flexor_insertion", "arm", 0.03, -0.25),
         ],
     ));
-    mb.muscles.push(muscle(
+    mb.muscles.push(generic_muscle(
         "extensor",
         2000.0,
+        0.1,
         vec![
             point("extensor_origin", "ground", -0.08, 0.05),
             point("extensor_insertion", "arm", -0.03, -0.25),
@@ -144,6 +164,27 @@ pub fn antagonist_arm() -> Model {
     ));
     let _ = Function::Constant(0.0);
     mb.build().expect("valid arm with muscles")
+}
+
+/// The unique continuous recruitment of [`antagonist_arm`] as a force source: the agonist of
+/// the inverse-dynamics moment `τ = rnea(q, u, u̇)` carries it all (`f = τ/r`), the other
+/// muscle is silent, so a replay of it reproduces the reference exactly.
+pub fn agonist_forces()
+-> ContinuousForces<impl FnMut(&ReferenceState<'_>, &mut ForceBuffers) -> Result<(), ForceError>> {
+    let model = antagonist_arm();
+    let mut ws = Workspace::new(&model);
+    let mut pw = PathWorkspace::new(&model);
+    let mut geom = MuscleGeometry::new(&model);
+    ContinuousForces(move |r: &ReferenceState<'_>, out: &mut ForceBuffers| {
+        rnea(&model, &mut ws, r.q, r.u, r.udot, &[]);
+        let tau = ws.tau[0];
+        forward_kinematics(&model, &mut ws, r.q, r.u, &[0.0]);
+        muscle_geometry(&model, &ws, r.q, r.u, &mut pw, &mut geom);
+        let (r1, r2) = (geom.moment_arms[(0, 0)], geom.moment_arms[(0, 1)]);
+        out.muscles[0] = if tau > 0.0 { tau / r1 } else { 0.0 };
+        out.muscles[1] = if tau < 0.0 { tau / r2 } else { 0.0 };
+        Ok(())
+    })
 }
 
 /// One sine term: amplitude, angular frequency (rad/s), phase (rad).

@@ -259,23 +259,12 @@ pub fn random_model(seed: u64, n: usize, gravity: bool, muscles: usize) -> Model
                 kind,
             });
         }
-        mb.muscles.push(MuscleSpec {
-            muscle: Muscle {
-                name: format!("m{k}"),
-                path: vec![],
-                max_isometric_force: 1000.0,
-                optimal_fiber_length: 0.1,
-                tendon_slack_length: 0.2,
-                pennation_angle: 0.0,
-                max_contraction_velocity: 10.0,
-                min_control: 0.0,
-                max_control: 1.0,
-                model_kind: MuscleModelKind::Generic,
-                alternative_paths: vec![],
-            },
+        mb.muscles.push(super::models::generic_muscle(
+            format!("m{k}"),
+            1000.0,
+            0.2,
             path,
-            alternative_paths: vec![],
-        });
+        ));
     }
     mb.build().expect("random model with muscles builds")
 }

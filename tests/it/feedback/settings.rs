@@ -1,18 +1,12 @@
 //! The `[feedback]` table: per-muscle delays by distal joint, the gain table, and bad settings
 //! as errors that name the key.
 
-use std::path::PathBuf;
-
 use recruit::feedback::{
     AfferentKind, FeedbackError, FeedbackSection, MuscleStates, Offset, reflex_law,
 };
-use recruit::io::model_toml::read_model_toml;
 use recruit::model::Model;
 
-fn seed_model() -> Model {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/models/seed.toml");
-    read_model_toml(path).unwrap_or_else(|e| panic!("{e}"))
-}
+use crate::common::models::seed_model;
 
 const VIRTUAL_MUSCLE: MuscleStates = MuscleStates {
     fibre_length: true,

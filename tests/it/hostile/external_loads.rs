@@ -3,7 +3,7 @@
 
 use super::{loads_copy, set_cell};
 use crate::common;
-use crate::common::cli::recruit;
+use crate::common::cli::{recruit, recruit_id};
 use recruit::io::{read_external_loads, read_osim};
 
 fn model(data: &std::path::Path) -> recruit::model::Model {
@@ -81,14 +81,7 @@ fn non_finite_external_loads_cell_is_a_located_error() {
 /// with NaN in 9 of 10 columns. A fixed value outside the coordinate's range is refused.
 #[test]
 fn absurd_fixed_coordinate_is_refused() {
-    let o = recruit(&[
-        "id",
-        "--model",
-        "data/models/seed.toml",
-        "--motion",
-        "data/motion/subject01-walk.csv",
-        "--grf",
-        "data/motion/subject01-walk.csv",
+    let o = recruit_id(&[
         "--fix",
         "pelvis_tx=-1e308",
         "--out",

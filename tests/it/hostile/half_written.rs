@@ -1,7 +1,7 @@
 //! Half-written runs (class 6): inputs are validated before any computation, so a bad option
 //! or input table fails before the first output file is written.
 
-use crate::common::cli::{recruit, repo, scratch, text};
+use crate::common::cli::{recruit, recruit_id, repo, scratch, text};
 
 fn written(dir: &std::path::Path) -> Vec<String> {
     std::fs::read_dir(dir)
@@ -46,14 +46,7 @@ fn bad_winter_table_is_refused_before_any_output() {
     assert_ne!(mangled, winter);
     std::fs::write(&bad, mangled).unwrap();
     let out = dir.join("run");
-    let o = recruit(&[
-        "id",
-        "--model",
-        "data/models/seed.toml",
-        "--motion",
-        "data/motion/subject01-walk.csv",
-        "--grf",
-        "data/motion/subject01-walk.csv",
+    let o = recruit_id(&[
         "--compare-winter",
         bad.to_str().unwrap(),
         "--out",
@@ -75,14 +68,7 @@ fn a_run_failing_midway_leaves_nothing_new() {
     let dir = scratch("hostile", "hw-atomic");
     let out = dir.join("run");
     let id = |side: &str| {
-        recruit(&[
-            "id",
-            "--model",
-            "data/models/seed.toml",
-            "--motion",
-            "data/motion/subject01-walk.csv",
-            "--grf",
-            "data/motion/subject01-walk.csv",
+        recruit_id(&[
             "--compare-winter",
             "data/reference/winter_normal.csv",
             "--side",

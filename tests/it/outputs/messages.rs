@@ -1,22 +1,11 @@
 //! Messages name what a user can change (flags and setup keys), not Rust API names.
 
-use crate::common::cli::{recruit, scratch, text};
+use crate::common::cli::{recruit, recruit_id, scratch, text};
 
 #[test]
 fn ground_reaction_columns_used_as_loads_are_not_called_ignored() {
     let out = scratch("messages", "ignored");
-    let r = recruit(&[
-        "id",
-        "--model",
-        "data/models/seed.toml",
-        "--motion",
-        "data/motion/subject01-walk.csv",
-        "--grf",
-        "data/motion/subject01-walk.csv",
-        "--no-plots",
-        "--out",
-        out.join("run").to_str().unwrap(),
-    ]);
+    let r = recruit_id(&["--no-plots", "--out", out.join("run").to_str().unwrap()]);
     let t = text(&r);
     assert!(r.status.success(), "{t}");
     for l in t.lines().filter(|l| l.contains("were ignored")) {

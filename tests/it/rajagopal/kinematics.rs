@@ -3,6 +3,7 @@
 //! walker knee's spline-driven axes and their velocity-product terms), and RNEA against the
 //! Lagrangian `d/dt ∂T/∂q̇ − ∂T/∂q` of the model's kinetic energy by finite differences.
 use super::{folder, scaled_model};
+use crate::common::kinematics::{ground_accelerations, ground_velocities};
 use crate::common::read_numeric_csv;
 use recruit::dynamics::{Workspace, forward_kinematics, rnea};
 use recruit::model::{Model, VelocityProduct};
@@ -33,16 +34,6 @@ fn swing_state(model: &Model) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     Some((pick("_q"), pick("_u"), pick("_udot")))
 }
 
-fn ground_velocities(model: &Model, ws: &Workspace) -> Vec<nalgebra::Vector6<f64>> {
-    (1..model.bodies.len())
-        .map(|b| {
-            ws.x_ground[b]
-                .inverse_apply_motion(&ws.velocity[b])
-                .to_vector()
-        })
-        .collect()
-}
-
 #[test]
 fn body_accelerations_match_finite_differences_of_velocities() {
     let Some(dir) = folder() else { return };
@@ -51,13 +42,7 @@ fn body_accelerations_match_finite_differences_of_velocities() {
     let n = model.nv();
     let mut ws = Workspace::new(&model);
     forward_kinematics(&model, &mut ws, &q0, &u0, &a);
-    let acc: Vec<_> = (1..model.bodies.len())
-        .map(|b| {
-            ws.x_ground[b]
-                .inverse_apply_motion(&ws.acceleration[b])
-                .to_vector()
-        })
-        .collect();
+    let acc = ground_accelerations(&model, &ws);
     let h = 1e-5;
     let mut at = |t: f64| {
         let q: Vec<f64> = (0..n)

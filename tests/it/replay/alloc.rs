@@ -4,10 +4,7 @@
 use crate::common::models as replay_models;
 
 use crate::common::alloc::allocations;
-use recruit::replay::{
-    ContinuousForces, Feedback, ForceBuffers, ReferenceState, Replay, ReplayIntegrator,
-    ReplaySettings,
-};
+use recruit::replay::{Feedback, Replay, ReplayIntegrator, ReplaySettings};
 use replay_models::*;
 
 #[test]
@@ -19,24 +16,7 @@ fn replay_allocations_do_not_grow_with_steps() {
     .reference((0.0, 10.0));
     // Exact continuous recruitment (the agonist carries the inverse-dynamics moment), so that
     // no error event fires (a located event records its state, which allocates).
-    let mut src = {
-        use recruit::dynamics::{Workspace, forward_kinematics, rnea};
-        use recruit::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry};
-        let model = antagonist_arm();
-        let mut ws = Workspace::new(&model);
-        let mut pw = PathWorkspace::new(&model);
-        let mut geom = MuscleGeometry::new(&model);
-        ContinuousForces(move |r: &ReferenceState<'_>, out: &mut ForceBuffers| {
-            rnea(&model, &mut ws, r.q, r.u, r.udot, &[]);
-            let tau = ws.tau[0];
-            forward_kinematics(&model, &mut ws, r.q, r.u, &[0.0]);
-            muscle_geometry(&model, &ws, r.q, r.u, &mut pw, &mut geom);
-            let (r1, r2) = (geom.moment_arms[(0, 0)], geom.moment_arms[(0, 1)]);
-            out.muscles[0] = if tau > 0.0 { tau / r1 } else { 0.0 };
-            out.muscles[1] = if tau < 0.0 { tau / r2 } else { 0.0 };
-            Ok(())
-        })
-    };
+    let mut src = agonist_forces();
     let count = |t_end: f64, src: &mut dyn recruit::replay::ForceSource| {
         let replay = Replay::new(
             &model,

@@ -204,23 +204,7 @@ fn spindle_feedback_damps_a_perturbed_muscle_replay() {
     }
     .reference((0.0, t_end));
     // Continuous unique recruitment: the agonist carries the ID moment.
-    let recruit = {
-        let model = antagonist_arm();
-        let mut ws = Workspace::new(&model);
-        let mut pw = PathWorkspace::new(&model);
-        let mut geom = MuscleGeometry::new(&model);
-        move |r: &ReferenceState<'_>, out: &mut ForceBuffers| {
-            recruit::dynamics::rnea(&model, &mut ws, r.q, r.u, r.udot, &[]);
-            let tau = ws.tau[0];
-            forward_kinematics(&model, &mut ws, r.q, r.u, &[0.0]);
-            muscle_geometry(&model, &ws, r.q, r.u, &mut pw, &mut geom);
-            let (r1, r2) = (geom.moment_arms[(0, 0)], geom.moment_arms[(0, 1)]);
-            out.muscles[0] = if tau > 0.0 { tau / r1 } else { 0.0 };
-            out.muscles[1] = if tau < 0.0 { tau / r2 } else { 0.0 };
-            Ok(())
-        }
-    };
-    let mut src = ContinuousForces(recruit);
+    let mut src = agonist_forces();
     let base = Replay::new(&model, dopri(1e-8)).unwrap();
     let exact = base.run(&reference, &mut src, 0.0, t_end).unwrap();
     assert!(exact.metrics.max < 1e-6, "{}", exact.metrics.max);

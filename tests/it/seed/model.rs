@@ -5,15 +5,11 @@
 //! closed-form planar chain written here, independent of the library's spatial transforms.
 
 use recruit::dynamics::{Workspace, forward_kinematics};
-use recruit::io::model_toml::{LumpComponent, lump, read_model_toml};
+use recruit::io::model_toml::{LumpComponent, lump};
 use recruit::model::{Model, Muscle, PathPoint};
 use recruit::spatial::{Vec3, axis_angle};
-use std::path::PathBuf;
 
-fn seed() -> Model {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/models/seed.toml");
-    read_model_toml(path).unwrap_or_else(|e| panic!("{e}"))
-}
+use crate::common::models::seed_model as seed;
 
 const SIDES: [&str; 2] = ["r", "l"];
 

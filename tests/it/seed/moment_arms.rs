@@ -6,15 +6,10 @@
 //! plantar flexion (Maganaris 1999/2000). Sign: r = −∂L/∂q, so plantarflexors are negative.
 
 use recruit::dynamics::{Workspace, forward_kinematics};
-use recruit::io::model_toml::read_model_toml;
 use recruit::model::{Model, PathPoint};
 use recruit::muscle::path::{PathWorkspace, path_geometry, path_length};
-use std::path::PathBuf;
 
-fn seed() -> Model {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/models/seed.toml");
-    read_model_toml(path).unwrap_or_else(|e| panic!("{e}"))
-}
+use crate::common::models::seed_model as seed;
 
 struct Eval {
     ws: Workspace,
