@@ -324,6 +324,22 @@ pub fn muscle_length(
     }
 }
 
+/// Geometry of every muscle at the posture `(q, u)` from scratch: forward kinematics with zero
+/// accelerations (`zeros`: nv zeros, the caller's, so that nothing allocates) into `ws`, then
+/// [`muscle_geometry`] into `out`.
+pub fn posture_geometry(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+    u: &[f64],
+    zeros: &[f64],
+    pw: &mut PathWorkspace,
+    out: &mut MuscleGeometry,
+) {
+    crate::dynamics::forward_kinematics(model, ws, q, u, zeros);
+    muscle_geometry(model, ws, q, u, pw, out);
+}
+
 /// Geometry of every muscle. Runs nothing itself on `ws`, which must hold forward kinematics at
 /// `q`; muscles with path wraps use `pw`'s own workspace for their central differences.
 /// Moment arms are about the independent coordinates (see the module docs).

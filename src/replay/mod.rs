@@ -31,6 +31,7 @@ mod forces;
 pub mod integrator;
 pub mod muscle_driven;
 mod names;
+pub(crate) mod posture;
 mod reference;
 mod settings;
 mod system;

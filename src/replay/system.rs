@@ -10,14 +10,15 @@
 //! and `τ = R(q) f_muscles + A(q) f_actuators + τ_direct + τ_feedback` with the moment arms `R`
 //! and actuator columns `A` at the *replayed* posture.
 
-use super::forces::{ForceBuffers, ForceSource, ReferenceState};
+use super::forces::{ForceBuffers, ForceSource};
 use super::integrator::{OdeSystem, RhsError};
+use super::posture::Posture;
 use super::reference::Reference;
 use super::settings::Feedback;
-use crate::dynamics::{Workspace, crba, forward_kinematics, rnea};
+use crate::dynamics::{Workspace, crba, rnea};
 use crate::model::Model;
-use crate::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry};
-use crate::trial::actuator_columns;
+use crate::muscle::path::muscle_geometry;
+use crate::trial::add_actuator_forces;
 use nalgebra::DMatrix;
 use std::cell::RefCell;
 
@@ -87,20 +88,9 @@ impl SpindleHistory {
 pub(crate) struct ReplayDynamics<'m> {
     pub(crate) model: &'m Model,
     pub(crate) free: Vec<usize>,
-    is_free: Vec<bool>,
     pub(crate) feedback: Feedback,
-    ws: Workspace,
-    pw: PathWorkspace,
-    geom: MuscleGeometry,
-    geom_ref: MuscleGeometry,
+    posture: Posture,
     act: DMatrix<f64>,
-    q: Vec<f64>,
-    u: Vec<f64>,
-    a: Vec<f64>,
-    pub(crate) qref: Vec<f64>,
-    pub(crate) uref: Vec<f64>,
-    pub(crate) aref: Vec<f64>,
-    zeros: Vec<f64>,
     pub(crate) buffers: ForceBuffers,
     bias: Vec<f64>,
     /// Open-loop generalized forces of the last evaluation (nv).
@@ -120,27 +110,13 @@ impl<'m> ReplayDynamics<'m> {
         let nv = model.nv();
         let nm = model.muscles.len();
         let nf = free.len();
-        let mut is_free = vec![false; nv];
-        for &i in &free {
-            is_free[i] = true;
-        }
+        let posture = Posture::new(model, &free);
         Self {
             model,
             free,
-            is_free,
             feedback,
-            ws: Workspace::new(model),
-            pw: PathWorkspace::new(model),
-            geom: MuscleGeometry::new(model),
-            geom_ref: MuscleGeometry::new(model),
+            posture,
             act: DMatrix::zeros(nv, model.actuators.len()),
-            q: vec![0.0; nv],
-            u: vec![0.0; nv],
-            a: vec![0.0; nv],
-            qref: vec![0.0; nv],
-            uref: vec![0.0; nv],
-            aref: vec![0.0; nv],
-            zeros: vec![0.0; nv],
             buffers: ForceBuffers::new(model),
             bias: vec![0.0; nv],
             tau_open: vec![0.0; nv],
@@ -158,47 +134,21 @@ impl<'m> ReplayDynamics<'m> {
     }
 
     /// Muscle length and speed errors `L(q) − L(q_ref)`, `L̇ − L̇_ref` into `out` (2·nm),
-    /// with `self.q/u/qref/uref` set. Uses the position stage of `ws` (overwritten).
+    /// with `self.posture.q/u/qref/uref` set. Uses the position stage of `ws` (overwritten).
     fn length_errors(&mut self, out: &mut [f64]) {
         let model = self.model;
         let nm = model.muscles.len();
-        forward_kinematics(model, &mut self.ws, &self.qref, &self.uref, &self.zeros);
-        muscle_geometry(
-            model,
-            &self.ws,
-            &self.qref,
-            &self.uref,
-            &mut self.pw,
-            &mut self.geom_ref,
-        );
-        forward_kinematics(model, &mut self.ws, &self.q, &self.u, &self.zeros);
-        muscle_geometry(
-            model,
-            &self.ws,
-            &self.q,
-            &self.u,
-            &mut self.pw,
-            &mut self.geom,
-        );
+        self.posture.reference_geometry(model);
+        self.posture.replayed_geometry(model);
         for m in 0..nm {
-            out[m] = self.geom.lengths[m] - self.geom_ref.lengths[m];
-            out[nm + m] = self.geom.speeds[m] - self.geom_ref.speeds[m];
+            out[m] = self.posture.geom.lengths[m] - self.posture.geom_ref.lengths[m];
+            out[nm + m] = self.posture.geom.speeds[m] - self.posture.geom_ref.speeds[m];
         }
     }
 
     /// Fills the full `q`, `u` from the reference at `t` and the free state `y`.
     fn set_state(&mut self, reference: &dyn Reference, t: f64, y: &[f64]) {
-        reference.eval(t, &mut self.qref, &mut self.uref, &mut self.aref);
-        let nf = self.free.len();
-        self.q.copy_from_slice(&self.qref);
-        self.u.copy_from_slice(&self.uref);
-        for (i, a) in self.a.iter_mut().enumerate() {
-            *a = if self.is_free[i] { 0.0 } else { self.aref[i] };
-        }
-        for (k, &j) in self.free.iter().enumerate() {
-            self.q[j] = y[k];
-            self.u[j] = y[nf + k];
-        }
+        self.posture.set(reference, t, &self.free, y);
     }
 
     /// Muscle length/speed errors at (t, y) for the spindle history (2·nm values).
@@ -229,15 +179,7 @@ impl<'m> ReplayDynamics<'m> {
         self.set_state(reference, t, y);
         self.buffers.clear();
         source
-            .forces(
-                &ReferenceState {
-                    t,
-                    q: &self.qref,
-                    u: &self.uref,
-                    udot: &self.aref,
-                },
-                &mut self.buffers,
-            )
+            .forces(&self.posture.reference_state(t), &mut self.buffers)
             .map_err(|e| e.to_string())?;
         // Spindle: muscle length errors, current or delayed.
         self.muscle_fb.fill(0.0);
@@ -262,20 +204,27 @@ impl<'m> ReplayDynamics<'m> {
         }
         self.spindle_err = err;
         // Bias with prescribed accelerations; leaves the position stage at q.
-        rnea(model, &mut self.ws, &self.q, &self.u, &self.a, &[]);
-        self.bias.copy_from_slice(self.ws.tau.as_slice());
+        rnea(
+            model,
+            &mut self.posture.ws,
+            &self.posture.q,
+            &self.posture.u,
+            &self.posture.a,
+            &[],
+        );
+        self.bias.copy_from_slice(self.posture.ws.tau.as_slice());
         self.tau_open.copy_from_slice(&self.buffers.generalized);
         self.tau_fb.fill(0.0);
         if nm > 0 {
             muscle_geometry(
                 model,
-                &self.ws,
-                &self.q,
-                &self.u,
-                &mut self.pw,
-                &mut self.geom,
+                &self.posture.ws,
+                &self.posture.q,
+                &self.posture.u,
+                &mut self.posture.pw,
+                &mut self.posture.geom,
             );
-            let r = &self.geom.moment_arms;
+            let r = &self.posture.geom.moment_arms;
             for m in 0..nm {
                 let f = self.buffers.muscles[m];
                 let df = self.muscle_fb[m];
@@ -289,28 +238,26 @@ impl<'m> ReplayDynamics<'m> {
                 }
             }
         }
-        if !model.actuators.is_empty() {
-            actuator_columns(model, &self.ws, &mut self.act);
-            for (k, &v) in self.buffers.actuators.iter().enumerate() {
-                if v == 0.0 {
-                    continue;
-                }
-                for c in 0..model.nv() {
-                    self.tau_open[c] += self.act[(c, k)] * v;
-                }
-            }
-        }
-        crba(model, &mut self.ws, &self.q);
-        for (a, &i) in self.free.iter().enumerate() {
-            for (b, &j) in self.free.iter().enumerate() {
-                self.mff[a * nf + b] = self.ws.mass_matrix[(i, j)];
-            }
-        }
+        add_actuator_forces(
+            model,
+            &self.posture.ws,
+            &self.buffers.actuators,
+            &mut self.act,
+            &mut self.tau_open,
+        );
+        free_mass_matrix(
+            model,
+            &mut self.posture.ws,
+            &self.posture.q,
+            &self.free,
+            &mut self.mff,
+        );
         if let Feedback::Pd { kp, kv, scale } = self.feedback {
             // τ_fb = M_ff · scale · (kp e + kv ė) on the free rows.
             for (k, &j) in self.free.iter().enumerate() {
-                self.qdd[k] =
-                    scale * (kp * (self.qref[j] - self.q[j]) + kv * (self.uref[j] - self.u[j]));
+                self.qdd[k] = scale
+                    * (kp * (self.posture.qref[j] - self.posture.q[j])
+                        + kv * (self.posture.uref[j] - self.posture.u[j]));
             }
             for (a, &i) in self.free.iter().enumerate() {
                 let mut s = 0.0;
@@ -323,16 +270,62 @@ impl<'m> ReplayDynamics<'m> {
         for (k, &j) in self.free.iter().enumerate() {
             self.rhs[k] = self.tau_open[j] + self.tau_fb[j] - self.bias[j];
         }
-        cholesky_solve(&mut self.mff, nf, &mut self.rhs).map_err(|k| {
-            format!(
-                "mass matrix of the free coordinates is not positive definite at '{}' (t = {t} s): check the bodies they move have mass and inertia",
-                model.coordinates[self.free[k]].name
-            )
-        })?;
-        dydt[..nf].copy_from_slice(&y[nf..2 * nf]);
-        dydt[nf..2 * nf].copy_from_slice(&self.rhs);
+        free_accelerations(
+            model,
+            &self.free,
+            t,
+            ": check the bodies they move have mass and inertia",
+            &mut self.mff,
+            &mut self.rhs,
+            y,
+            dydt,
+        )?;
         Ok(())
     }
+}
+
+/// The free block `M_ff` (row-major `nf × nf`, `nf = free.len()`) of the mass matrix
+/// `crba(q)` into `mff`; leaves the whole mass matrix in `ws`.
+pub(crate) fn free_mass_matrix(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+    free: &[usize],
+    mff: &mut [f64],
+) {
+    let nf = free.len();
+    crba(model, ws, q);
+    for (a, &i) in free.iter().enumerate() {
+        for (b, &j) in free.iter().enumerate() {
+            mff[a * nf + b] = ws.mass_matrix[(i, j)];
+        }
+    }
+}
+
+/// Solves `M_ff q̈_f = rhs` in place (factorising `mff`, see [`cholesky_solve`]) and writes
+/// `dydt = [u_f; q̈_f]` for the state `y = [q_f; u_f]`. A failing pivot is reported by its
+/// coordinate and `t`, followed by `hint`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn free_accelerations(
+    model: &Model,
+    free: &[usize],
+    t: f64,
+    hint: &str,
+    mff: &mut [f64],
+    rhs: &mut [f64],
+    y: &[f64],
+    dydt: &mut [f64],
+) -> Result<(), String> {
+    let nf = free.len();
+    cholesky_solve(mff, nf, rhs).map_err(|k| {
+        format!(
+            "mass matrix of the free coordinates is not positive definite at '{}' (t = {t} s){hint}",
+            model.coordinates[free[k]].name
+        )
+    })?;
+    dydt[..nf].copy_from_slice(&y[nf..2 * nf]);
+    dydt[nf..2 * nf].copy_from_slice(rhs);
+    Ok(())
 }
 
 /// In-place Cholesky of the row-major `n × n` SPD matrix `a` (lower triangle) and solve of

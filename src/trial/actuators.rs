@@ -6,6 +6,30 @@ use crate::model::{ActuatorKind, Model};
 use crate::spatial::Vec3;
 use nalgebra::DMatrix;
 
+/// Adds the generalized forces `A(q)·f` of the actuator outputs `f` into `tau`, with the
+/// columns `A` ([`actuator_columns`], into the caller's `columns`) at the forward kinematics
+/// in `ws`; nothing for a model without actuators.
+pub(crate) fn add_actuator_forces(
+    model: &Model,
+    ws: &Workspace,
+    f: &[f64],
+    columns: &mut DMatrix<f64>,
+    tau: &mut [f64],
+) {
+    if model.actuators.is_empty() {
+        return;
+    }
+    actuator_columns(model, ws, columns);
+    for (k, &v) in f.iter().enumerate() {
+        if v == 0.0 {
+            continue;
+        }
+        for c in 0..model.nv() {
+            tau[c] += columns[(c, k)] * v;
+        }
+    }
+}
+
 /// Fills `out` (nv × actuators) with `∂Q/∂x` per actuator: a unit column for a coordinate
 /// actuator, `J_pᵀ d` for a point actuator (point Jacobian transposed times the unit
 /// direction), `(J_ω,A − J_ω,B)ᵀ n` for a torque actuator. Needs forward kinematics at `q`.

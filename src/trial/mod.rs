@@ -10,6 +10,7 @@ mod paths;
 mod recruitment;
 
 pub use actuators::actuator_columns;
+pub(crate) use actuators::add_actuator_forces;
 pub use frame::FrameBuffer;
 pub use inverse_dynamics::{FrameLoads, inverse_dynamics_trial};
 pub use paths::{TrialPaths, muscle_paths_trial};

@@ -26,11 +26,11 @@
 //! `Af` to `[0, 1)`, and the replay counts the frame.
 
 use super::*;
-use crate::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry};
 use crate::muscle::virtual_muscle::VirtualMuscle;
 use crate::muscle::virtual_muscle::activation::inverse_af;
 use crate::replay::Reference;
 use crate::replay::muscle_driven::{DriveBuffers, MuscleDrive};
+use crate::replay::posture::Posture;
 
 /// δ of the 5-point differences, s.
 pub const STENCIL_STEP: f64 = 1e-3;
@@ -47,13 +47,8 @@ pub struct InvertedDrive<'a> {
     muscles: &'a [VirtualMuscle],
     source: Box<dyn ForceSource + 'a>,
     reference: &'a dyn Reference,
-    ws: crate::dynamics::Workspace,
-    pw: PathWorkspace,
-    geom: MuscleGeometry,
-    q: Vec<f64>,
-    u: Vec<f64>,
-    a: Vec<f64>,
-    zeros: Vec<f64>,
+    /// The reference posture at each stencil time and the muscle geometry there (`geom_ref`).
+    posture: Posture,
     forces: ForceBuffers,
     /// Per stencil point (5), per muscle: f_eff, Af, L (L0), the raw Af.
     f: [Vec<f64>; 5],
@@ -72,7 +67,6 @@ impl<'a> InvertedDrive<'a> {
         source: Box<dyn ForceSource + 'a>,
         reference: &'a dyn Reference,
     ) -> Self {
-        let nv = model.nv();
         let nm = model.muscles.len();
         let v = || vec![0.0; nm];
         Self {
@@ -80,13 +74,7 @@ impl<'a> InvertedDrive<'a> {
             muscles,
             source,
             reference,
-            ws: crate::dynamics::Workspace::new(model),
-            pw: PathWorkspace::new(model),
-            geom: MuscleGeometry::new(model),
-            q: vec![0.0; nv],
-            u: vec![0.0; nv],
-            a: vec![0.0; nv],
-            zeros: vec![0.0; nv],
+            posture: Posture::new(model, &[]),
             forces: ForceBuffers::new(model),
             f: std::array::from_fn(|_| v()),
             af: std::array::from_fn(|_| v()),
@@ -103,37 +91,21 @@ impl MuscleDrive for InvertedDrive<'_> {
         let d = STENCIL_STEP;
         for k in 0..5 {
             let tk = r.t + (k as f64 - 2.0) * d;
-            self.reference
-                .eval(tk, &mut self.q, &mut self.u, &mut self.a);
+            self.posture.set_reference(self.reference, tk);
             self.forces.clear();
-            self.source.forces(
-                &ReferenceState {
-                    t: tk,
-                    q: &self.q,
-                    u: &self.u,
-                    udot: &self.a,
-                },
-                &mut self.forces,
-            )?;
+            self.source
+                .forces(&self.posture.reference_state(tk), &mut self.forces)?;
             if k == 2 {
                 out.actuators.copy_from_slice(&self.forces.actuators);
                 out.generalized.copy_from_slice(&self.forces.generalized);
                 self.target.copy_from_slice(&self.forces.muscles);
             }
-            forward_kinematics(model, &mut self.ws, &self.q, &self.u, &self.zeros);
-            muscle_geometry(
-                model,
-                &self.ws,
-                &self.q,
-                &self.u,
-                &mut self.pw,
-                &mut self.geom,
-            );
+            self.posture.reference_geometry(model);
             for (m, vm) in self.muscles.iter().enumerate() {
                 let inv = vm
                     .rigid_activation(
-                        self.geom.lengths[m],
-                        self.geom.speeds[m],
+                        self.posture.geom_ref.lengths[m],
+                        self.posture.geom_ref.speeds[m],
                         self.forces.muscles[m],
                     )
                     .expect("the muscle-driven replay builds rigid one-pool muscles");

@@ -15,21 +15,21 @@
 use std::cell::RefCell;
 
 use super::{DriveBuffers, MuscleDrive, MuscleFeedback};
-use crate::dynamics::{Workspace, crba, forward_kinematics, rnea};
+use crate::dynamics::rnea;
 use crate::feedback::{MuscleSignals, Offset, loop_term};
 use crate::model::Model;
-use crate::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry};
+use crate::muscle::path::MuscleGeometry;
 use crate::muscle::virtual_muscle::{MuscleOutputs, VirtualMuscle};
-use crate::replay::forces::ReferenceState;
 use crate::replay::integrator::{DenseHistory, OdeSystem, RhsError};
+use crate::replay::posture::Posture;
 use crate::replay::reference::Reference;
-use crate::trial::actuator_columns;
+use crate::replay::system::{free_accelerations, free_mass_matrix};
+use crate::trial::add_actuator_forces;
 use nalgebra::DMatrix;
 
 /// Where each part of the state sits.
 #[derive(Clone, Debug)]
 pub(crate) struct Layout {
-    pub(crate) nf: usize,
     /// Start of each muscle's states.
     pub(crate) muscle: Vec<usize>,
     /// Start of the afferent filter states along the replay.
@@ -49,7 +49,6 @@ impl Layout {
             k += m.state_dimension();
         }
         Self {
-            nf,
             muscle,
             bank: k,
             bank_ref: k + bank_order,
@@ -68,16 +67,7 @@ impl Layout {
 
 /// Geometry and muscle outputs at one (possibly delayed) instant.
 struct Snapshot {
-    ws: Workspace,
-    pw: PathWorkspace,
-    geom: MuscleGeometry,
-    geom_ref: MuscleGeometry,
-    q: Vec<f64>,
-    u: Vec<f64>,
-    qref: Vec<f64>,
-    uref: Vec<f64>,
-    aref: Vec<f64>,
-    zeros: Vec<f64>,
+    posture: Posture,
     signals: Vec<MuscleSignals>,
     signals_ref: Vec<MuscleSignals>,
     drive: DriveBuffers,
@@ -85,20 +75,10 @@ struct Snapshot {
 }
 
 impl Snapshot {
-    fn new(model: &Model) -> Self {
-        let nv = model.nv();
+    fn new(model: &Model, free: &[usize]) -> Self {
         let nm = model.muscles.len();
         Self {
-            ws: Workspace::new(model),
-            pw: PathWorkspace::new(model),
-            geom: MuscleGeometry::new(model),
-            geom_ref: MuscleGeometry::new(model),
-            q: vec![0.0; nv],
-            u: vec![0.0; nv],
-            qref: vec![0.0; nv],
-            uref: vec![0.0; nv],
-            aref: vec![0.0; nv],
-            zeros: vec![0.0; nv],
+            posture: Posture::new(model, free),
             signals: vec![MuscleSignals::default(); nm],
             signals_ref: vec![MuscleSignals::default(); nm],
             drive: DriveBuffers::new(model),
@@ -125,12 +105,10 @@ pub(crate) struct MuscleDynamics<'m> {
     pub(crate) muscles: &'m [VirtualMuscle],
     pub(crate) feedback: Option<&'m MuscleFeedback>,
     pub(crate) free: Vec<usize>,
-    is_free: Vec<bool>,
     pub(crate) layout: Layout,
     pub(crate) t0: f64,
     now: Snapshot,
     past: Snapshot,
-    a: Vec<f64>,
     act: DMatrix<f64>,
     bias: Vec<f64>,
     tau: Vec<f64>,
@@ -164,10 +142,6 @@ impl<'m> MuscleDynamics<'m> {
         let nv = model.nv();
         let nm = model.muscles.len();
         let nf = free.len();
-        let mut is_free = vec![false; nv];
-        for &i in &free {
-            is_free[i] = true;
-        }
         let order = feedback.map_or(0, |f| f.bank.order());
         let layout = Layout::new(nf, muscles, order);
         let nch = feedback.map_or(0, |f| f.bank.channels.len());
@@ -189,12 +163,10 @@ impl<'m> MuscleDynamics<'m> {
             model,
             muscles,
             feedback,
+            now: Snapshot::new(model, &free),
+            past: Snapshot::new(model, &free),
             free,
-            is_free,
             t0,
-            now: Snapshot::new(model),
-            past: Snapshot::new(model),
-            a: vec![0.0; nv],
             act: DMatrix::zeros(nv, model.actuators.len()),
             bias: vec![0.0; nv],
             tau: vec![0.0; nv],
@@ -233,73 +205,31 @@ impl<'m> MuscleDynamics<'m> {
         mut outputs: Option<&mut [MuscleOutputs]>,
         reference_signals: bool,
     ) -> Result<(), String> {
-        let nf = layout.nf;
-        reference.eval(t, &mut snap.qref, &mut snap.uref, &mut snap.aref);
-        snap.q.copy_from_slice(&snap.qref);
-        snap.u.copy_from_slice(&snap.uref);
-        for (k, &j) in free.iter().enumerate() {
-            snap.q[j] = y[k];
-            snap.u[j] = y[nf + k];
-        }
+        snap.posture.set(reference, t, free, y);
         if snap.drive_t.to_bits() != t.to_bits() {
             drive
                 .borrow_mut()
-                .drive(
-                    &ReferenceState {
-                        t,
-                        q: &snap.qref,
-                        u: &snap.uref,
-                        udot: &snap.aref,
-                    },
-                    &mut snap.drive,
-                )
+                .drive(&snap.posture.reference_state(t), &mut snap.drive)
                 .map_err(|e| e.to_string())?;
             snap.drive_t = t;
         }
-        forward_kinematics(model, &mut snap.ws, &snap.q, &snap.u, &snap.zeros);
-        muscle_geometry(
-            model,
-            &snap.ws,
-            &snap.q,
-            &snap.u,
-            &mut snap.pw,
-            &mut snap.geom,
-        );
-        for (m, vm) in muscles.iter().enumerate() {
+        snap.posture.replayed_geometry(model);
+        // Muscle m's outputs at the geometry `geom` with its states in `y`.
+        let evaluate = |m: usize, vm: &VirtualMuscle, geom: &MuscleGeometry| {
             let ym = layout.muscle_states(muscles, m, y);
-            let out = vm.evaluate(
-                snap.geom.lengths[m],
-                snap.geom.speeds[m],
-                0.0,
-                ym,
-                None,
-                0.0,
-            );
+            vm.evaluate(geom.lengths[m], geom.speeds[m], 0.0, ym, None, 0.0)
+        };
+        for (m, vm) in muscles.iter().enumerate() {
+            let out = evaluate(m, vm, &snap.posture.geom);
             snap.signals[m] = signals_of(vm, &out);
             if let Some(o) = outputs.as_deref_mut() {
                 o[m] = out;
             }
         }
         if reference_signals {
-            forward_kinematics(model, &mut snap.ws, &snap.qref, &snap.uref, &snap.zeros);
-            muscle_geometry(
-                model,
-                &snap.ws,
-                &snap.qref,
-                &snap.uref,
-                &mut snap.pw,
-                &mut snap.geom_ref,
-            );
+            snap.posture.reference_geometry(model);
             for (m, vm) in muscles.iter().enumerate() {
-                let ym = layout.muscle_states(muscles, m, y);
-                let out = vm.evaluate(
-                    snap.geom_ref.lengths[m],
-                    snap.geom_ref.speeds[m],
-                    0.0,
-                    ym,
-                    None,
-                    0.0,
-                );
+                let out = evaluate(m, vm, &snap.posture.geom_ref);
                 let mut s = signals_of(vm, &out);
                 s.force = snap.drive.target_force[m] / vm.mtu().max_isometric_force;
                 s.emg = snap.drive.target_activation[m];
@@ -321,7 +251,6 @@ impl<'m> MuscleDynamics<'m> {
     ) -> Result<(), String> {
         let model = self.model;
         let muscles = self.muscles;
-        let nf = self.layout.nf;
         let with_fb = self.feedback.is_some_and(|f| !f.settings.loops.is_empty());
         Self::snapshot(
             model,
@@ -405,8 +334,8 @@ impl<'m> MuscleDynamics<'m> {
             let k = self.layout.muscle[m];
             let nm = vm.state_dimension();
             let out = vm.evaluate(
-                self.now.geom.lengths[m],
-                self.now.geom.speeds[m],
+                self.now.posture.geom.lengths[m],
+                self.now.posture.geom.speeds[m],
                 u,
                 &y[k..k + nm],
                 Some(&mut dydt[k..k + nm]),
@@ -416,19 +345,20 @@ impl<'m> MuscleDynamics<'m> {
             self.forces[m] = out.tendon_force * vm.mtu().max_isometric_force;
         }
         // Skeleton.
-        let q = &self.now.q;
-        let u = &self.now.u;
-        for (i, a) in self.a.iter_mut().enumerate() {
-            *a = if self.is_free[i] {
-                0.0
-            } else {
-                self.now.aref[i]
-            };
-        }
-        rnea(model, &mut self.now.ws, q, u, &self.a, &[]);
-        self.bias.copy_from_slice(self.now.ws.tau.as_slice());
+        let q = &self.now.posture.q;
+        let u = &self.now.posture.u;
+        rnea(
+            model,
+            &mut self.now.posture.ws,
+            q,
+            u,
+            &self.now.posture.a,
+            &[],
+        );
+        self.bias
+            .copy_from_slice(self.now.posture.ws.tau.as_slice());
         self.tau.copy_from_slice(&self.now.drive.generalized);
-        let r = &self.now.geom.moment_arms;
+        let r = &self.now.posture.geom.moment_arms;
         for (m, &f) in self.forces.iter().enumerate() {
             if f == 0.0 {
                 continue;
@@ -437,44 +367,41 @@ impl<'m> MuscleDynamics<'m> {
                 self.tau[c] += r[(c, m)] * f;
             }
         }
-        if !model.actuators.is_empty() {
-            actuator_columns(model, &self.now.ws, &mut self.act);
-            for (k, &v) in self.now.drive.actuators.iter().enumerate() {
-                if v == 0.0 {
-                    continue;
-                }
-                for c in 0..model.nv() {
-                    self.tau[c] += self.act[(c, k)] * v;
-                }
-            }
-        }
-        crba(model, &mut self.now.ws, q);
-        for (a, &i) in self.free.iter().enumerate() {
-            for (b, &j) in self.free.iter().enumerate() {
-                self.mff[a * nf + b] = self.now.ws.mass_matrix[(i, j)];
-            }
-        }
+        add_actuator_forces(
+            model,
+            &self.now.posture.ws,
+            &self.now.drive.actuators,
+            &mut self.act,
+            &mut self.tau,
+        );
+        free_mass_matrix(
+            model,
+            &mut self.now.posture.ws,
+            q,
+            &self.free,
+            &mut self.mff,
+        );
         for (k, &j) in self.free.iter().enumerate() {
             self.rhs[k] = self.tau[j] - self.bias[j];
         }
-        crate::replay::system::cholesky_solve(&mut self.mff, nf, &mut self.rhs).map_err(|k| {
-            format!(
-                "mass matrix of the free coordinates is not positive definite at '{}' (t = {t} s)",
-                model.coordinates[self.free[k]].name
-            )
-        })?;
-        dydt[..nf].copy_from_slice(&y[nf..2 * nf]);
-        dydt[nf..2 * nf].copy_from_slice(&self.rhs);
+        free_accelerations(
+            model,
+            &self.free,
+            t,
+            "",
+            &mut self.mff,
+            &mut self.rhs,
+            y,
+            dydt,
+        )?;
         Ok(())
     }
 
-    /// Muscle states at `t0` consistent with the drive (the desired activation states when the
-    /// drive gives them, else the steady state of its input) and afferent filters at their
-    /// steady state, into `y` (whose `[q_f; u_f]` part is set).
-    pub(crate) fn initial_state(
+    /// [`Self::snapshot`] of the start `(t0, y)` into `now`, reference signals included.
+    fn start_snapshot(
         &mut self,
         t0: f64,
-        y: &mut [f64],
+        y: &[f64],
         reference: &dyn Reference,
         drive: &RefCell<&mut dyn MuscleDrive>,
     ) -> Result<(), String> {
@@ -490,15 +417,28 @@ impl<'m> MuscleDynamics<'m> {
             drive,
             None,
             true,
-        )?;
+        )
+    }
+
+    /// Muscle states at `t0` consistent with the drive (the desired activation states when the
+    /// drive gives them, else the steady state of its input) and afferent filters at their
+    /// steady state, into `y` (whose `[q_f; u_f]` part is set).
+    pub(crate) fn initial_state(
+        &mut self,
+        t0: f64,
+        y: &mut [f64],
+        reference: &dyn Reference,
+        drive: &RefCell<&mut dyn MuscleDrive>,
+    ) -> Result<(), String> {
+        self.start_snapshot(t0, y, reference, drive)?;
         for (m, vm) in self.muscles.iter().enumerate() {
             let k = self.layout.muscle[m];
             let nm = vm.state_dimension();
             let d = &self.now.drive;
             vm.initial_state(
                 t0,
-                self.now.geom.lengths[m],
-                self.now.geom.speeds[m],
+                self.now.posture.geom.lengths[m],
+                self.now.posture.geom.speeds[m],
                 d.neural[m],
                 &mut y[k..k + nm],
             )
@@ -510,19 +450,7 @@ impl<'m> MuscleDynamics<'m> {
             }
         }
         // Signals with the muscle states just set.
-        Self::snapshot(
-            self.model,
-            self.muscles,
-            &self.free,
-            &self.layout,
-            &mut self.now,
-            t0,
-            y,
-            reference,
-            drive,
-            None,
-            true,
-        )?;
+        self.start_snapshot(t0, y, reference, drive)?;
         if let Some(fb) = self.feedback {
             let lay = &self.layout;
             let (head, tail) = y.split_at_mut(lay.bank_ref);

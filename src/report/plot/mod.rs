@@ -82,11 +82,7 @@ pub fn render_png(
     path: impl AsRef<Path>,
     size: (u32, u32),
 ) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    check(figure, size)?;
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    draw_figure(&root, figure, size, path)?;
-    root.present().map_err(|e| backend(path, e))
+    render_file(figure, path.as_ref(), size, BitMapBackend::new)
 }
 
 /// Renders `figure` as an SVG of `size = (width, height)` pixels at `path`.
@@ -95,11 +91,7 @@ pub fn render_svg(
     path: impl AsRef<Path>,
     size: (u32, u32),
 ) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    check(figure, size)?;
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    draw_figure(&root, figure, size, path)?;
-    root.present().map_err(|e| backend(path, e))
+    render_file(figure, path.as_ref(), size, SVGBackend::new)
 }
 
 /// Renders `figure` as an SVG document in memory.
@@ -108,11 +100,31 @@ pub fn render_svg_string(figure: &Figure, size: (u32, u32)) -> Result<String, Pl
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
-        let p = Path::new("<memory>");
-        draw_figure(&root, figure, size, p)?;
-        root.present().map_err(|e| backend(p, e))?;
+        draw_and_present(&root, figure, size, Path::new("<memory>"))?;
     }
     Ok(out)
+}
+
+/// Renders `figure` into the file `path` through the backend `open(path, size)` makes.
+fn render_file<'p, DB: DrawingBackend>(
+    figure: &Figure,
+    path: &'p Path,
+    size: (u32, u32),
+    open: impl FnOnce(&'p Path, (u32, u32)) -> DB,
+) -> Result<(), PlotError> {
+    check(figure, size)?;
+    draw_and_present(&open(path, size).into_drawing_area(), figure, size, path)
+}
+
+/// Draws `figure` on any backend's `root` and flushes it (`path` names it in errors).
+fn draw_and_present<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    figure: &Figure,
+    size: (u32, u32),
+    path: &Path,
+) -> Result<(), PlotError> {
+    draw_figure(root, figure, size, path)?;
+    root.present().map_err(|e| backend(path, e))
 }
 
 fn backend<E: std::fmt::Display>(path: &Path, e: E) -> PlotError {
