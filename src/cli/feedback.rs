@@ -28,7 +28,7 @@ The setup's strength is set to virtual-muscle for the study.
 Outputs (in --out, default out/feedback-<setup name>): feedback_summary.csv (one row per run: \
 afferents, scale, delays, samples, max_error_deg_<coordinate>, rms_error_deg_<coordinate>, \
 time_to_1deg_s, time_to_5deg_s, feedback_share, stable, overloaded_frames, status), \
-feedback.md (the written answer) and runs/<run>.csv (angles in degrees, muscle forces, inputs, \
+feedback.md (the written answer), feedback_angles and feedback_rates (PNG and SVG) and runs/<run>.csv (angles in degrees, muscle forces, inputs, \
 afferent rates).
 
 Example:

@@ -1,5 +1,6 @@
 //! Writing the feedback study: `feedback_summary.csv` (one row per run), per-run traces and
-//! afferent rates under `runs/`, and the written answer `feedback.md`.
+//! afferent rates under `runs/`, the written answer `feedback.md`, and the figures
+//! `feedback_angles` and `feedback_rates` (PNG and SVG).
 
 use super::feedback_study::{FeedbackStudy, StudyRun};
 use super::write::io_err;
@@ -318,5 +319,15 @@ pub fn write_feedback_study(
         w.flush().map_err(|e| io_err(&p, e))?;
         files.push(p);
     }
+    let mut figures = Vec::new();
+    if let Some(f) = super::feedback_figures::angle_figure(study) {
+        let h = 80 + 260 * f.panels.len() as u32;
+        figures.push(("feedback_angles".to_string(), f, (1000, h)));
+    }
+    if let Some(f) = super::feedback_figures::rate_figure(study) {
+        let h = 80 + 260 * f.panels.len() as u32;
+        figures.push(("feedback_rates".to_string(), f, (1000, h)));
+    }
+    files.extend(crate::pipeline::save_figures(&figures, dir)?);
     Ok(files)
 }

@@ -41,6 +41,7 @@ use std::time::Instant;
 
 mod diagnose;
 mod error;
+mod feedback_figures;
 mod feedback_study;
 mod feedback_write;
 mod figures;

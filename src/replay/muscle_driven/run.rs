@@ -6,7 +6,7 @@ use super::dynamics::{Layout, MuscleDynamics, MuscleSystem};
 use super::{DriveBuffers, MuscleDrive, MuscleFeedback};
 use crate::model::Model;
 use crate::muscle::virtual_muscle::VirtualMuscle;
-use crate::replay::engine::{error_metrics, status_from_error};
+use crate::replay::engine::{crossings_from_records, error_metrics, status_from_error};
 use crate::replay::error::ReplayError;
 use crate::replay::integrator::{
     DelayIntegrator, DelayRodas4, DenseHistory, Dopri5Settings, IntegratorError, Rodas4Settings,
@@ -396,7 +396,8 @@ impl<'m> MuscleReplay<'m> {
                 q_ref[(r, k)] = qr[j];
             }
         }
-        let metrics = error_metrics(&q, &q_ref, &mut [None, None]);
+        let mut crossings = crossings_from_records(&times, &q, &q_ref);
+        let metrics = error_metrics(&q, &q_ref, &mut crossings);
         let sum_fb: f64 = input_fb.iter().map(|v| v.abs()).sum();
         let sum_ff: f64 = feedforward.iter().map(|v| v.abs()).sum();
         let feedback_share = if sum_fb + sum_ff > 0.0 {

@@ -193,8 +193,15 @@ fn a_muscle_recruited_at_zero_gets_no_input_and_no_force() {
                 md.force[(r, m)],
                 md.replay.times[r]
             );
-            assert!(!md.overloaded_muscle[(r, m)], "{} at frame {r}", muscle.name);
+            assert!(
+                !md.overloaded_muscle[(r, m)],
+                "{} at frame {r}",
+                muscle.name
+            );
         }
     }
-    assert!(idle >= 1, "no muscle stays at zero over the frames: the test checks nothing");
+    assert!(
+        idle >= 1,
+        "no muscle stays at zero over the frames: the test checks nothing"
+    );
 }
