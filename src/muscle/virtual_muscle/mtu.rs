@@ -206,19 +206,37 @@ impl VirtualMuscle {
         activation::af(p, y[lay.f_int + 1], l_eff, yy, s)
     }
 
-    /// Fibre force `Σ w Af FL FV(V) + PE1(L, V) + PE2(L)` and its slope in V, at given Af.
+    /// The parts of the fibre force that do not depend on the fibre velocity, at fibre length
+    /// `l` and activations `afs`: each pool's `w·Af·FL(L)` and PE1's elastic part and PE2.
+    /// Computed once per evaluation, so that the velocity solve costs no transcendental
+    /// function per iteration.
     #[inline]
-    fn fibre_force(&self, afs: &[f64; MAX_POOLS], l: f64, v: f64) -> (f64, f64, f64) {
+    fn length_terms(&self, afs: &[f64; MAX_POOLS], l: f64) -> LengthTerms {
+        let mut weight = [0.0; MAX_POOLS];
+        for (k, pool) in self.composition.pools().iter().enumerate() {
+            weight[k] = pool.fraction * afs[k] * elements::force_length(&pool.parameters, l);
+        }
+        LengthTerms {
+            l,
+            weight,
+            pe1_elastic: elements::pe1_elastic(&self.passive, l, self.mtu.l_max),
+            pe2: elements::pe2(&self.passive, l),
+        }
+    }
+
+    /// Fibre force `Σ w Af FL FV(V) + PE1(L, V) + PE2(L)` and its slope in V, from the
+    /// velocity-independent [`LengthTerms`]: `(active, passive, slope)`.
+    #[inline]
+    fn fibre_force(&self, terms: &LengthTerms, v: f64) -> (f64, f64, f64) {
         let mut active = 0.0;
         let mut slope = self.passive.eta;
         for (k, pool) in self.composition.pools().iter().enumerate() {
-            let w = pool.fraction * afs[k] * elements::force_length(&pool.parameters, l);
-            let (fv, dfv) = elements::force_velocity_with_slope(&pool.parameters, v, l);
+            let w = terms.weight[k];
+            let (fv, dfv) = elements::force_velocity_with_slope(&pool.parameters, v, terms.l);
             active += w * fv;
             slope += w * dfv;
         }
-        let passive =
-            elements::pe1(&self.passive, l, v, self.mtu.l_max) + elements::pe2(&self.passive, l);
+        let passive = (terms.pe1_elastic + self.passive.eta * v) + terms.pe2;
         (active, passive, slope)
     }
 
@@ -258,14 +276,15 @@ impl VirtualMuscle {
         }
         let (v, active, passive, tendon_force) = match v_known {
             Some(v) => {
-                let (a, p, _) = self.fibre_force(&afs, l, v);
+                let (a, p, _) = self.fibre_force(&self.length_terms(&afs, l), v);
                 (v, a, p, (a + p) * cos)
             }
             None => {
                 let f_t = self.series.force(l_t);
                 let target = f_t / cos;
-                let v = self.solve_velocity(&afs, l, target, v_guess);
-                let (a, p, _) = self.fibre_force(&afs, l, v);
+                let terms = self.length_terms(&afs, l);
+                let v = self.solve_velocity(&terms, target, v_guess);
+                let (a, p, _) = self.fibre_force(&terms, v);
                 (v, a, p, f_t)
             }
         };
@@ -332,9 +351,9 @@ impl VirtualMuscle {
 
     /// The fibre velocity V (L0/s) at which the fibre force equals `target` (F0): safeguarded
     /// Newton on a bracket (the fibre force is strictly increasing in V).
-    fn solve_velocity(&self, afs: &[f64; MAX_POOLS], l: f64, target: f64, guess: f64) -> f64 {
+    fn solve_velocity(&self, terms: &LengthTerms, target: f64, guess: f64) -> f64 {
         let g = |v: f64| {
-            let (a, p, s) = self.fibre_force(afs, l, v);
+            let (a, p, s) = self.fibre_force(terms, v);
             (a + p - target, s)
         };
         let mut v = if guess.is_finite() { guess } else { 0.0 };
@@ -440,7 +459,7 @@ impl VirtualMuscle {
                     for k in 0..self.composition.pools().len() {
                         afs[k] = self.pool_af(k, y, l);
                     }
-                    let (a, p, _) = self.fibre_force(&afs, l, v);
+                    let (a, p, _) = self.fibre_force(&self.length_terms(&afs, l), v);
                     let l_t = (l_mt - l0 * x) / l0t;
                     self.series.force(l_t) - (a + p) * cos
                 };
@@ -491,6 +510,19 @@ pub struct RigidInverse {
     pub fibre_length: f64,
     /// Fibre velocity, L0/s (lengthening positive).
     pub fibre_velocity: f64,
+}
+
+/// The velocity-independent parts of the fibre force at one fibre length
+/// ([`VirtualMuscle::length_terms`]).
+struct LengthTerms {
+    /// Fibre length, L0.
+    l: f64,
+    /// Each pool's `w·Af·FL(L)`, F0.
+    weight: [f64; MAX_POOLS],
+    /// PE1 without its viscous term, F0.
+    pe1_elastic: f64,
+    /// PE2, F0.
+    pe2: f64,
 }
 
 /// Most fibre pools a muscle may have (a fixed bound so that evaluations do not allocate).
