@@ -55,36 +55,54 @@ pub fn af(p: &FibreParameters, f_eff: f64, l_eff: f64, y: f64, s: f64) -> f64 {
     -(-(f / (p.af * n)).powf(n)).exp_m1()
 }
 
-/// The time constant of eq. 4.18 (s), chosen by the sign of `ḟ_eff`, i.e. of
-/// `f_int − f_eff`: rise `T_f1·L² + T_f2·f_env` when `f_int ≥ f_eff`, fall
-/// `(T_f3 + T_f4·Af)/L` otherwise. `l` is the fibre length (L0).
-#[inline]
-pub fn time_constant(
-    p: &FibreParameters,
-    f_env: f64,
-    f_int: f64,
-    f_eff: f64,
-    l: f64,
-    af: f64,
-) -> f64 {
-    if f_int >= f_eff {
-        p.tf1 * l * l + p.tf2 * f_env
-    } else {
-        (p.tf3 + p.tf4 * af) / l
+/// The branch of eq. 4.18: rise while `ḟ_eff ≥ 0`, fall while `ḟ_eff < 0`. Since
+/// `ḟ_eff = (f_int − f_eff)/T_f` with `T_f > 0`, the branch is the sign of `f_int − f_eff`
+/// ([`Branch::of`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Branch {
+    /// `T_f = T_f1·L² + T_f2·f_env`.
+    #[default]
+    Rise,
+    /// `T_f = (T_f3 + T_f4·Af)/L`.
+    Fall,
+}
+
+impl Branch {
+    /// The branch at `(f_int, f_eff)`: rise when `f_int ≥ f_eff`, fall otherwise.
+    #[inline]
+    pub fn of(f_int: f64, f_eff: f64) -> Self {
+        if f_int >= f_eff {
+            Branch::Rise
+        } else {
+            Branch::Fall
+        }
+    }
+
+    /// The time constant of eq. 4.18 (s) on this branch: rise `T_f1·L² + T_f2·f_env`, fall
+    /// `(T_f3 + T_f4·Af)/L`. `l` is the fibre length (L0).
+    #[inline]
+    pub fn time_constant(self, p: &FibreParameters, f_env: f64, l: f64, af: f64) -> f64 {
+        match self {
+            Branch::Rise => p.tf1 * l * l + p.tf2 * f_env,
+            Branch::Fall => (p.tf3 + p.tf4 * af) / l,
+        }
     }
 }
 
-/// Eqs. 4.19–4.20: `(ḟ_int, ḟ_eff) = ((f_env − f_int)/T_f, (f_int − f_eff)/T_f)`.
+/// Eqs. 4.18–4.20: `(ḟ_int, ḟ_eff) = ((f_env − f_int)/T_f, (f_int − f_eff)/T_f)` with `T_f`
+/// on `branch` (`None`: the branch of the state, [`Branch::of`]). An integrator that holds the
+/// branch fixed over a step and stops where `f_int − f_eff` changes sign gives the same
+/// solution without stepping across the jump of `T_f`.
 #[inline]
 pub fn frequency_rates(
     p: &FibreParameters,
-    f_env: f64,
-    f_int: f64,
-    f_eff: f64,
+    branch: Option<Branch>,
+    (f_env, f_int, f_eff): (f64, f64, f64),
     l: f64,
     af: f64,
 ) -> (f64, f64) {
-    let t = time_constant(p, f_env, f_int, f_eff, l, af);
+    let branch = branch.unwrap_or_else(|| Branch::of(f_int, f_eff));
+    let t = branch.time_constant(p, f_env, l, af);
     ((f_env - f_int) / t, (f_int - f_eff) / t)
 }
 

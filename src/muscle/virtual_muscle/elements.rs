@@ -82,7 +82,10 @@ pub fn pe2(p: &FibreParameters, l: f64) -> f64 {
 #[inline]
 pub fn force_length(p: &FibreParameters, l: f64) -> f64 {
     let l = l.max(0.0);
-    (-((l.powf(p.beta) - 1.0) / p.omega).abs().powf(p.rho)).exp()
+    (-((l.powf(p.curves.beta) - 1.0) / p.curves.omega)
+        .abs()
+        .powf(p.curves.rho))
+    .exp()
 }
 
 /// Force–velocity, seed eq. 4.15 (both branches):
@@ -99,24 +102,24 @@ pub fn force_velocity(p: &FibreParameters, v: f64, l: f64) -> f64 {
 #[inline]
 pub fn force_velocity_with_slope(p: &FibreParameters, v: f64, l: f64) -> (f64, f64) {
     if v <= 0.0 {
-        if v <= p.v_max {
+        if v <= p.curves.v_max {
             return (0.0, 0.0);
         }
-        let c = p.cv0 + p.cv1 * l;
-        let den = p.v_max + c * v;
-        let fv = (p.v_max - v) / den;
+        let c = p.curves.cv0 + p.curves.cv1 * l;
+        let den = p.curves.v_max + c * v;
+        let fv = (p.curves.v_max - v) / den;
         if fv <= 0.0 || !fv.is_finite() {
             return (0.0, 0.0);
         }
-        (fv, -p.v_max * (1.0 + c) / (den * den))
+        (fv, -p.curves.v_max * (1.0 + c) / (den * den))
     } else {
-        let a = p.av0 + p.av1 * l + p.av2 * l * l;
-        let den = p.bv + v;
-        let fv = (p.bv - a * v) / den;
+        let a = p.curves.av0 + p.curves.av1 * l + p.curves.av2 * l * l;
+        let den = p.curves.bv + v;
+        let fv = (p.curves.bv - a * v) / den;
         if fv <= 0.0 {
             return (0.0, 0.0);
         }
-        (fv, -p.bv * (1.0 + a) / (den * den))
+        (fv, -p.curves.bv * (1.0 + a) / (den * den))
     }
 }
 

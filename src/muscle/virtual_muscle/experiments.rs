@@ -61,7 +61,7 @@ pub fn force_velocity(composition: &Composition, lengths: &[f64]) -> Vec<(f64, f
     let v_max = composition
         .pools()
         .iter()
-        .map(|p| p.parameters.v_max)
+        .map(|p| p.parameters.curves.v_max)
         .fold(f64::NEG_INFINITY, f64::max);
     let mut out = Vec::new();
     for &l in lengths {

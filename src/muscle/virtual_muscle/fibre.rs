@@ -2,6 +2,7 @@
 //! place ([`FibreSet::parameters`]).
 
 use super::error::VirtualMuscleError;
+use crate::muscle::strength::VirtualMuscleCurves;
 
 /// Sag (seed eq. 4.23, fast fibres): `Ṡ = (a_S − S)/T_S`, `a_S = a_S1` when `f_eff < 0.1`,
 /// else `a_S2`.
@@ -33,26 +34,10 @@ pub struct Yield {
 /// forces in F0, frequencies in f0.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FibreParameters {
-    /// β of FL (eq. 4.14).
-    pub beta: f64,
-    /// ω of FL.
-    pub omega: f64,
-    /// ρ of FL.
-    pub rho: f64,
-    /// V_max of FV (eq. 4.15), L0/s, negative.
-    pub v_max: f64,
-    /// c_V0 of FV (shortening).
-    pub cv0: f64,
-    /// c_V1 of FV (shortening).
-    pub cv1: f64,
-    /// a_V0 of FV (lengthening).
-    pub av0: f64,
-    /// a_V1 of FV (lengthening).
-    pub av1: f64,
-    /// a_V2 of FV (lengthening).
-    pub av2: f64,
-    /// b_V of FV (lengthening).
-    pub bv: f64,
+    /// FL (eq. 4.14: β, ω, ρ) and FV (eq. 4.15: V_max, negative, in L0/s; c_V0, c_V1 of
+    /// shortening; a_V0, a_V1, a_V2, b_V of lengthening): the static strength's curve
+    /// parameters, one type for both.
+    pub curves: VirtualMuscleCurves,
     /// c1 of PE1 (eq. 4.13).
     pub c1: f64,
     /// k1 of PE1.
@@ -163,16 +148,18 @@ impl FibreSet {
     /// columns' value, is used); the seed's column has no PE2, sag or yield.
     pub fn parameters(self) -> FibreParameters {
         let human_slow_like = FibreParameters {
-            beta: 2.3,
-            omega: 1.1244,
-            rho: 1.62,
-            v_max: -7.88,
-            cv0: 5.88,
-            cv1: 0.0,
-            av0: -4.7,
-            av1: 8.41,
-            av2: -5.31,
-            bv: 0.3494,
+            curves: VirtualMuscleCurves {
+                beta: 2.3,
+                omega: 1.1244,
+                rho: 1.62,
+                v_max: -7.88,
+                cv0: 5.88,
+                cv1: 0.0,
+                av0: -4.7,
+                av1: 8.41,
+                av2: -5.31,
+                bv: 0.3494,
+            },
             c1: 23.0,
             k1: 0.046,
             lr1: 1.17,
@@ -191,10 +178,13 @@ impl FibreSet {
         };
         match self {
             FibreSet::CatSlow => FibreParameters {
-                omega: 1.26,
-                v_max: -4.70,
-                av2: -5.34,
-                bv: 0.18,
+                curves: VirtualMuscleCurves {
+                    omega: 1.26,
+                    v_max: -4.70,
+                    av2: -5.34,
+                    bv: 0.18,
+                    ..human_slow_like.curves
+                },
                 c1: 42.3,
                 k1: 0.054,
                 lr1: 1.46,
@@ -206,16 +196,19 @@ impl FibreSet {
                 ..human_slow_like
             },
             FibreSet::CatFast => FibreParameters {
-                beta: 1.55,
-                omega: 0.81,
-                rho: 2.12,
-                v_max: -7.39,
-                cv0: -3.21,
-                cv1: 4.17,
-                av0: -1.53,
-                av1: 0.0,
-                av2: 0.0,
-                bv: 1.05,
+                curves: VirtualMuscleCurves {
+                    beta: 1.55,
+                    omega: 0.81,
+                    rho: 2.12,
+                    v_max: -7.39,
+                    cv0: -3.21,
+                    cv1: 4.17,
+                    av0: -1.53,
+                    av1: 0.0,
+                    av2: 0.0,
+                    bv: 1.05,
+                    ..human_slow_like.curves
+                },
                 c1: 166.2,
                 k1: 0.050,
                 lr1: 1.396,
@@ -229,8 +222,11 @@ impl FibreSet {
                 ..human_slow_like
             },
             FibreSet::HumanSuperSlow => FibreParameters {
-                v_max: -3.94,
-                bv: 0.1747,
+                curves: VirtualMuscleCurves {
+                    v_max: -3.94,
+                    bv: 0.1747,
+                    ..human_slow_like.curves
+                },
                 tf1: 0.068_566_7,
                 tf2: 0.045_333_3,
                 tf3: 0.094_066_7,
@@ -239,16 +235,19 @@ impl FibreSet {
             },
             FibreSet::HumanSlow => human_slow_like,
             FibreSet::HumanFast => FibreParameters {
-                beta: 1.55,
-                omega: 0.7463,
-                rho: 2.12,
-                v_max: -9.1516,
-                cv0: -5.7,
-                cv1: 9.18,
-                av0: -1.53,
-                av1: 0.0,
-                av2: 0.0,
-                bv: 0.6864,
+                curves: VirtualMuscleCurves {
+                    beta: 1.55,
+                    omega: 0.7463,
+                    rho: 2.12,
+                    v_max: -9.1516,
+                    cv0: -5.7,
+                    cv1: 9.18,
+                    av0: -1.53,
+                    av1: 0.0,
+                    av2: 0.0,
+                    bv: 0.6864,
+                    ..human_slow_like.curves
+                },
                 nf1: 3.31,
                 tf1: 0.020_57,
                 tf2: 0.013_60,
@@ -259,13 +258,8 @@ impl FibreSet {
                 ..human_slow_like
             },
             FibreSet::Seed => FibreParameters {
-                beta: 1.93,
-                omega: 0.93,
-                rho: 1.87,
-                v_max: -8.5,
-                cv0: 0.1,
-                cv1: 4.6,
-                bv: 0.52,
+                // Table B.1's "this project" column: the static strength's default curves.
+                curves: VirtualMuscleCurves::default(),
                 pe2: None,
                 nf1: 4.15,
                 tf1: 0.030_88,
@@ -282,19 +276,8 @@ impl FibreSet {
 
 impl FibreParameters {
     /// The static FL/FV curves of [`crate::muscle::strength`] with these parameters.
-    pub fn static_curves(&self) -> crate::muscle::strength::VirtualMuscleCurves {
-        crate::muscle::strength::VirtualMuscleCurves {
-            beta: self.beta,
-            omega: self.omega,
-            rho: self.rho,
-            v_max: self.v_max,
-            cv0: self.cv0,
-            cv1: self.cv1,
-            av0: self.av0,
-            av1: self.av1,
-            av2: self.av2,
-            bv: self.bv,
-        }
+    pub fn static_curves(&self) -> VirtualMuscleCurves {
+        self.curves
     }
 
     /// Checks signs and ranges; errors name `muscle` and the parameter.
@@ -308,9 +291,9 @@ impl FibreParameters {
             })
         };
         let positive: [(&'static str, f64); 12] = [
-            ("omega", self.omega),
-            ("rho", self.rho),
-            ("bv", self.bv),
+            ("omega", self.curves.omega),
+            ("rho", self.curves.rho),
+            ("bv", self.curves.bv),
             ("k1", self.k1),
             ("lr1", self.lr1),
             ("af", self.af),
@@ -318,7 +301,7 @@ impl FibreParameters {
             ("tf3", self.tf3),
             ("t_l", self.t_l),
             ("eta", self.eta),
-            ("beta", self.beta),
+            ("beta", self.curves.beta),
             ("nf0", self.nf0),
         ];
         for (p, v) in positive {
@@ -335,10 +318,10 @@ impl FibreParameters {
                 );
             }
         }
-        if !(self.v_max.is_finite() && self.v_max < 0.0) {
+        if !(self.curves.v_max.is_finite() && self.curves.v_max < 0.0) {
             return bad(
                 "v_max",
-                self.v_max,
+                self.curves.v_max,
                 "must be finite and < 0 (shortening is negative)",
             );
         }

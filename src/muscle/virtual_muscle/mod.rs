@@ -31,8 +31,9 @@
 //! pool receives the same input). Inside, lengths are in L0 (tendon in L0T), velocities in
 //! L0/s (lengthening positive), forces in F0. The simulation starts from the consistent
 //! initial state of [`VirtualMuscle::initial_state`] (activation at steady state for the first
-//! input; fibre force = tendon force) and reports at every input time from the integrator's
-//! dense output. The default integrator is RODAS4 ([`crate::replay::integrator::Rodas4`]):
+//! input; fibre force = tendon force) and reports at every input time (by default it restarts
+//! the integration at every input time and at every rise/fall switch of eq. 4.18,
+//! [`Stepping`]). The default integrator is RODAS4 ([`crate::replay::integrator::Rodas4`]):
 //! the tendon makes the system stiff (see the README's Virtual Muscle section for step counts
 //! against Dormand–Prince).
 
@@ -55,4 +56,6 @@ pub use parameters::{
     DEFAULT_L_MAX, DEFAULT_L0T_FACTOR, LMaxChoice, MtuParameters, l_max_from_ranges,
 };
 pub use pools::{Composition, Pool};
-pub use simulate::{Method, MtuInput, MtuResponse, MtuSimulator, SimulationSettings, tendon_force};
+pub use simulate::{
+    Method, MtuInput, MtuResponse, MtuSimulator, SimulationSettings, Stepping, tendon_force,
+};

@@ -14,7 +14,7 @@
 //! **Rigid tendon**: `L_T = L0T`; the fibre length and speed follow from the MTU length and
 //! speed, and only the activation states are integrated.
 
-use super::activation::{self, ActivationOptions};
+use super::activation::{self, ActivationOptions, Branch};
 use super::elements::{self, Pennation, SeriesElastic};
 use super::error::VirtualMuscleError;
 use super::fibre::FibreParameters;
@@ -252,6 +252,20 @@ impl VirtualMuscle {
         dydt: Option<&mut [f64]>,
         v_guess: f64,
     ) -> MuscleOutputs {
+        self.evaluate_on((l_mt, v_mt, f_env), y, dydt, v_guess, None)
+    }
+
+    /// [`Self::evaluate`] at `(l_mt, v_mt, f_env)` with each pool's branch of eq. 4.18 given
+    /// (`None`: from the state, [`Branch::of`]), for an integrator that holds the branches
+    /// over a step and stops where one switches.
+    pub fn evaluate_on(
+        &self,
+        (l_mt, v_mt, f_env): (f64, f64, f64),
+        y: &[f64],
+        dydt: Option<&mut [f64]>,
+        v_guess: f64,
+        branches: Option<&[Branch; MAX_POOLS]>,
+    ) -> MuscleOutputs {
         let l0 = self.mtu.optimal_fiber_length;
         let a0 = self.mtu.pennation_angle;
         let (l, cos, l_t, v_known) = match self.tendon {
@@ -296,7 +310,8 @@ impl VirtualMuscle {
                 let lay = &self.layout[k];
                 let p = &pool.parameters;
                 let (fi, fe) = (y[lay.f_int], y[lay.f_int + 1]);
-                let (di, de) = activation::frequency_rates(p, f_env, fi, fe, l, afs[k]);
+                let branch = branches.map(|b| b[k]);
+                let (di, de) = activation::frequency_rates(p, branch, (f_env, fi, fe), l, afs[k]);
                 dydt[lay.f_int] = di;
                 dydt[lay.f_int + 1] = de;
                 if let Some(i) = lay.l_eff {

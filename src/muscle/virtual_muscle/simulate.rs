@@ -1,10 +1,11 @@
 //! The public time-series API: MTU length/speed + neural input → tendon force.
 
+use super::activation::Branch;
 use super::error::VirtualMuscleError;
-use super::mtu::{MuscleOutputs, Tendon, VirtualMuscle};
+use super::mtu::{MAX_POOLS, MuscleOutputs, PoolLayout, Tendon, VirtualMuscle};
 use crate::replay::integrator::{
-    Dopri5, Dopri5Settings, IntegratorError, OdeSystem, RhsError, Rodas4, Rodas4Settings,
-    RodasStepView, RosenbrockStats, Stats, StepControl, StepView,
+    DenseStep, Dopri5, Dopri5Settings, IntegratorError, OdeSystem, RhsError, Rodas4,
+    Rodas4Settings, RodasDense, RodasStepView, RosenbrockStats, StepControl, StepView,
 };
 
 /// The inputs of one musculotendon unit, sampled at common times.
@@ -42,10 +43,34 @@ pub struct SimulationSettings {
     pub atol: f64,
     /// Largest step, s (default `None`).
     pub h_max: Option<f64>,
-    /// Step limit (default 200 000).
+    /// Step limit, accepted plus rejected over the whole run (default 200 000).
     pub max_steps: usize,
     /// Integrator (default RODAS4).
     pub method: Method,
+    /// How the integration steps over the input samples (default [`Stepping::Piecewise`]).
+    pub stepping: Stepping,
+}
+
+/// How [`MtuSimulator`] integrates over the sampled inputs.
+///
+/// The neural input is interpolated linearly, so the right-hand side has a kink at every sample
+/// time, and the time constant of eq. 4.18 jumps where `f_int − f_eff` changes sign (the
+/// rise/fall switch). An integrator stepping across either sees a non-smooth right-hand side
+/// and rejects steps until it has shrunk its step onto it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Stepping {
+    /// Restart the integration at every sample time (outputs are the states there) and at
+    /// every rise/fall switch: each piece holds every pool's branch fixed, a switch is found
+    /// on the dense output by bisection (to a few ulps of t) and the piece ends there; the next
+    /// piece starts from the dense state with the branch flipped and the previous step size.
+    /// The same solution as [`Stepping::Continuous`], without stepping across the kinks. The
+    /// default.
+    #[default]
+    Piecewise,
+    /// One integration over the whole span, the branch taken from the state at every
+    /// evaluation and outputs from the dense output (what the simulator did first; the
+    /// reference for [`Stepping::Piecewise`]).
+    Continuous,
 }
 
 impl Default for SimulationSettings {
@@ -56,6 +81,7 @@ impl Default for SimulationSettings {
             h_max: None,
             max_steps: 200_000,
             method: Method::Rodas4,
+            stepping: Stepping::Piecewise,
         }
     }
 }
@@ -224,6 +250,8 @@ impl MtuSimulator {
             input: *input,
             cursor: 0,
             v_guess: 0.0,
+            branches: [Branch::Rise; MAX_POOLS],
+            hold: self.settings.stepping == Stepping::Piecewise,
         };
         let f0 = muscle.mtu().max_isometric_force;
         let l0 = muscle.mtu().optimal_fiber_length;
@@ -239,61 +267,246 @@ impl MtuSimulator {
         };
         let o = system.outputs(t0, &self.y);
         record(out, 0, &o, &self.y);
-        let mut next = 1;
-        let scratch = &mut self.scratch;
         let wrap = |source: IntegratorError| VirtualMuscleError::Integrator {
             muscle: name.clone(),
             source,
         };
-        match (self.rodas.as_mut(), self.dopri.as_mut()) {
-            (Some(rodas), _) => {
-                let mut sys2 = system.clone_for_hook();
-                let mut hook = |view: &RodasStepView<'_>| {
-                    while next < times.len() && times[next] <= view.t {
-                        view.dense.eval(times[next], scratch);
-                        let o = sys2.outputs(times[next], scratch);
-                        record(out, next, &o, scratch);
-                        next += 1;
-                    }
-                    StepControl::Continue
-                };
-                let outcome = rodas
-                    .integrate(&mut system, t0, &mut self.y, t_end, Some(&mut hook))
+        out.stats = RosenbrockStats::default();
+        match self.settings.stepping {
+            Stepping::Continuous => {
+                self.run_continuous(&mut system, times, out, &record)
                     .map_err(wrap)?;
-                out.stats = outcome.stats;
+            }
+            Stepping::Piecewise => {
+                let max_steps = self.settings.max_steps;
+                let mut t = t0;
+                let mut h_next = None;
+                for k in 1..times.len() {
+                    let knot = times[k];
+                    while t < knot {
+                        for (b, lay) in system.branches.iter_mut().zip(muscle.layout()) {
+                            *b = Branch::of(self.y[lay.f_int], self.y[lay.f_int + 1]);
+                        }
+                        let piece = self.piece(&mut system, t, knot, h_next).map_err(wrap)?;
+                        add_stats(&mut out.stats, &piece.stats);
+                        h_next = Some(piece.h_next);
+                        t = match piece.switch {
+                            Some(t_switch) => {
+                                self.y.copy_from_slice(&self.scratch);
+                                t_switch
+                            }
+                            None => knot,
+                        };
+                        if out.stats.steps.steps() > max_steps {
+                            return Err(wrap(IntegratorError::MaxSteps {
+                                t,
+                                t_end,
+                                max_steps,
+                            }));
+                        }
+                    }
+                    let o = system.outputs(knot, &self.y);
+                    record(out, k, &o, &self.y);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The whole span in one integration, the branch of eq. 4.18 taken from the state at
+    /// every evaluation, outputs from the dense output ([`Stepping::Continuous`]).
+    fn run_continuous(
+        &mut self,
+        system: &mut MtuSystem<'_>,
+        times: &[f64],
+        out: &mut MtuResponse,
+        record: &impl Fn(&mut MtuResponse, usize, &MuscleOutputs, &[f64]),
+    ) -> Result<(), IntegratorError> {
+        let (t0, t_end) = (times[0], *times.last().expect("validated"));
+        let mut next = 1;
+        let scratch = &mut self.scratch;
+        let mut sys2 = system.clone_for_hook();
+        let mut at_step_end = |t: f64, dense: &dyn DenseOutput| {
+            while next < times.len() && times[next] <= t {
+                dense.eval(times[next], scratch);
+                let o = sys2.outputs(times[next], scratch);
+                record(out, next, &o, scratch);
+                next += 1;
+            }
+            StepControl::Continue
+        };
+        let stats = match (self.rodas.as_mut(), self.dopri.as_mut()) {
+            (Some(rodas), _) => {
+                rodas.set_h_init(None)?;
+                let mut hook = |v: &RodasStepView<'_>| at_step_end(v.t, &v.dense);
+                rodas
+                    .integrate(system, t0, &mut self.y, t_end, Some(&mut hook))?
+                    .stats
             }
             (None, Some(dopri)) => {
-                let mut sys2 = system.clone_for_hook();
-                let mut hook = |view: &StepView<'_>| {
-                    while next < times.len() && times[next] <= view.t {
-                        view.dense.eval(times[next], scratch);
-                        let o = sys2.outputs(times[next], scratch);
-                        record(out, next, &o, scratch);
-                        next += 1;
-                    }
-                    StepControl::Continue
-                };
-                let outcome = dopri
-                    .integrate(
-                        &mut system,
-                        t0,
-                        &mut self.y,
-                        t_end,
-                        &mut [],
-                        Some(&mut hook),
-                    )
-                    .map_err(wrap)?;
-                out.stats = RosenbrockStats {
-                    steps: outcome.stats,
+                dopri.set_h_init(None)?;
+                let mut hook = |v: &StepView<'_>| at_step_end(v.t, &v.dense);
+                let o =
+                    dopri.integrate(system, t0, &mut self.y, t_end, &mut [], Some(&mut hook))?;
+                RosenbrockStats {
+                    steps: o.stats,
                     jacobians: 0,
                     decompositions: 0,
-                };
+                }
             }
             _ => unreachable!("one integrator is always built"),
-        }
-        let _ = Stats::default();
-        let _ = self.settings;
+        };
+        out.stats = stats;
         Ok(())
+    }
+
+    /// One piece of [`Stepping::Piecewise`]: from `(t, self.y)` towards `t_end` with the
+    /// branches in `system` held, stopping early at the first branch switch (its time in
+    /// [`Piece::switch`], the state there in `self.scratch`).
+    fn piece(
+        &mut self,
+        system: &mut MtuSystem<'_>,
+        t: f64,
+        t_end: f64,
+        h_init: Option<f64>,
+    ) -> Result<Piece, IntegratorError> {
+        // The previous step, shortened so that a whole number of steps fills the piece (no
+        // remainder step at its end).
+        let h_init = h_init.map(|h| {
+            let span = t_end - t;
+            span / (span / h).ceil().max(1.0)
+        });
+        let mut watch = SwitchWatch {
+            branches: system.branches,
+            layout: system.muscle.layout(),
+            at: &mut self.scratch,
+            switch: None,
+            h: [0.0; 2],
+        };
+        let stats = match (self.rodas.as_mut(), self.dopri.as_mut()) {
+            (Some(rodas), _) => {
+                rodas.set_h_init(h_init)?;
+                let mut hook = |v: &RodasStepView<'_>| watch.step(v.t_prev, v.t, v.y, &v.dense);
+                rodas
+                    .integrate(system, t, &mut self.y, t_end, Some(&mut hook))?
+                    .stats
+            }
+            (None, Some(dopri)) => {
+                dopri.set_h_init(h_init)?;
+                let mut hook = |v: &StepView<'_>| watch.step(v.t_prev, v.t, v.y, &v.dense);
+                let o = dopri.integrate(system, t, &mut self.y, t_end, &mut [], Some(&mut hook))?;
+                RosenbrockStats {
+                    steps: o.stats,
+                    jacobians: 0,
+                    decompositions: 0,
+                }
+            }
+            _ => unreachable!("one integrator is always built"),
+        };
+        Ok(Piece {
+            stats,
+            switch: watch.switch,
+            h_next: watch.h[0].max(watch.h[1]),
+        })
+    }
+}
+
+fn add_stats(total: &mut RosenbrockStats, piece: &RosenbrockStats) {
+    total.steps.accepted += piece.steps.accepted;
+    total.steps.rejected += piece.steps.rejected;
+    total.steps.evaluations += piece.steps.evaluations;
+    total.jacobians += piece.jacobians;
+    total.decompositions += piece.decompositions;
+}
+
+/// What one piece of a piecewise integration did.
+struct Piece {
+    stats: RosenbrockStats,
+    /// The time of the first branch switch, if the piece stopped there.
+    switch: Option<f64>,
+    /// The first trial step for the next piece: the larger of the last two accepted steps.
+    h_next: f64,
+}
+
+/// The dense output of either integrator.
+trait DenseOutput {
+    fn eval(&self, t: f64, out: &mut [f64]);
+    fn eval_component(&self, t: f64, i: usize) -> f64;
+}
+
+impl DenseOutput for DenseStep<'_> {
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        DenseStep::eval(self, t, out);
+    }
+    fn eval_component(&self, t: f64, i: usize) -> f64 {
+        DenseStep::eval_component(self, t, i)
+    }
+}
+
+impl DenseOutput for RodasDense<'_> {
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        RodasDense::eval(self, t, out);
+    }
+    fn eval_component(&self, t: f64, i: usize) -> f64 {
+        RodasDense::eval_component(self, t, i)
+    }
+}
+
+/// Watches the accepted steps of a piece for a switch of any pool's branch of eq. 4.18 (the
+/// sign of `f_int − f_eff`) away from the held one, and locates the first on the dense output.
+struct SwitchWatch<'a> {
+    branches: [Branch; MAX_POOLS],
+    layout: &'a [PoolLayout],
+    /// The state at the switch (from the dense output).
+    at: &'a mut [f64],
+    switch: Option<f64>,
+    /// The last two accepted steps.
+    h: [f64; 2],
+}
+
+impl SwitchWatch<'_> {
+    fn step(&mut self, t_prev: f64, t: f64, y: &[f64], dense: &dyn DenseOutput) -> StepControl {
+        self.h = [self.h[1], t - t_prev];
+        let mut first: Option<f64> = None;
+        for (k, lay) in self.layout.iter().enumerate() {
+            let held = self.branches[k];
+            if Branch::of(y[lay.f_int], y[lay.f_int + 1]) == held {
+                continue;
+            }
+            // Bisection for the first time in (t_prev, t] where the branch differs from the
+            // held one; `hi` is always on the new side.
+            let g = |s: f64| {
+                let (fi, fe) = (
+                    dense.eval_component(s, lay.f_int),
+                    dense.eval_component(s, lay.f_int + 1),
+                );
+                Branch::of(fi, fe) != held
+            };
+            let (mut lo, mut hi) = (t_prev, first.map_or(t, |f| f.min(t)));
+            if !g(hi) {
+                continue;
+            }
+            while hi - lo > 4.0 * f64::EPSILON * hi.abs().max(1.0) {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if g(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            first = Some(hi);
+        }
+        match first {
+            Some(ts) => {
+                dense.eval(ts, self.at);
+                self.switch = Some(ts);
+                StepControl::Stop
+            }
+            None => StepControl::Continue,
+        }
     }
 }
 
@@ -361,6 +574,10 @@ struct MtuSystem<'a> {
     input: MtuInput<'a>,
     cursor: usize,
     v_guess: f64,
+    /// The branch of eq. 4.18 of each pool, used when `hold` ([`Stepping::Piecewise`]);
+    /// otherwise each evaluation takes it from the state.
+    branches: [Branch; MAX_POOLS],
+    hold: bool,
 }
 
 impl<'a> MtuSystem<'a> {
@@ -370,6 +587,8 @@ impl<'a> MtuSystem<'a> {
             input: self.input,
             cursor: 0,
             v_guess: 0.0,
+            branches: [Branch::Rise; MAX_POOLS],
+            hold: false,
         }
     }
 
@@ -417,7 +636,10 @@ impl<'a> MtuSystem<'a> {
 impl OdeSystem for MtuSystem<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
         let (l, v, u) = self.at(t);
-        let o = self.muscle.evaluate(l, v, u, y, Some(dydt), self.v_guess);
+        let branches = self.hold.then_some(&self.branches);
+        let o = self
+            .muscle
+            .evaluate_on((l, v, u), y, Some(dydt), self.v_guess, branches);
         if self.muscle.tendon() == Tendon::Compliant && o.fibre_velocity.is_finite() {
             self.v_guess = o.fibre_velocity;
         }

@@ -380,3 +380,15 @@ pub(crate) mod tableau {
     pub const D6: f64 = -1453857185.0 / 822651844.0;
     pub const D7: f64 = 69997945.0 / 29380423.0;
 }
+
+/// `h_init` for the integrators' `set_h_init`: `None`, or finite and > 0.
+fn checked_h_init(h_init: Option<f64>) -> Result<Option<f64>, IntegratorError> {
+    match h_init {
+        Some(h) if !(h.is_finite() && h > 0.0) => Err(IntegratorError::InvalidSetting {
+            field: "h_init",
+            value: h,
+            requirement: "must be finite and > 0, or None",
+        }),
+        h => Ok(h),
+    }
+}

@@ -256,6 +256,14 @@ impl Rodas4 {
         &self.settings
     }
 
+    /// Sets the first trial step of the next integrations ([`Rodas4Settings::h_init`]; `None`:
+    /// the default), e.g. the last step of the previous one when an integration is restarted
+    /// at a known discontinuity. Refused (settings unchanged) unless finite and > 0.
+    pub fn set_h_init(&mut self, h_init: Option<f64>) -> Result<(), IntegratorError> {
+        self.settings.h_init = super::checked_h_init(h_init)?;
+        Ok(())
+    }
+
     /// State dimension.
     pub fn dimension(&self) -> usize {
         self.n

@@ -6,3 +6,4 @@ mod mtu;
 mod oracles;
 mod rodas;
 mod settings;
+mod stepping;

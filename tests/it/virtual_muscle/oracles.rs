@@ -65,7 +65,7 @@ fn force_length_and_velocity_oracles() {
     for p in [s, f] {
         assert_eq!(force_velocity(&p, 0.0, 1.0), 1.0);
         assert!((force_velocity(&p, 1e-12, 1.0) - 1.0).abs() < 1e-10);
-        assert_eq!(force_velocity(&p, p.v_max, 1.0), 0.0);
+        assert_eq!(force_velocity(&p, p.curves.v_max, 1.0), 0.0);
     }
 }
 
