@@ -207,7 +207,6 @@ impl FibreSet {
                     av1: 0.0,
                     av2: 0.0,
                     bv: 1.05,
-                    ..human_slow_like.curves
                 },
                 c1: 166.2,
                 k1: 0.050,
@@ -246,7 +245,6 @@ impl FibreSet {
                     av1: 0.0,
                     av2: 0.0,
                     bv: 0.6864,
-                    ..human_slow_like.curves
                 },
                 nf1: 3.31,
                 tf1: 0.020_57,
