@@ -124,6 +124,7 @@ fn muscle_driven(c: &mut Criterion) {
             },
             feedback: Some(table),
             free: None,
+            ..MuscleRunOptions::default()
         };
         c.bench_function(label, |b| {
             b.iter(|| black_box(ctx.run(&opts, Some(&forces)).unwrap().replay.metrics.max))
