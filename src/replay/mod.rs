@@ -29,6 +29,7 @@ mod engine;
 mod error;
 mod forces;
 pub mod integrator;
+mod metrics;
 pub mod muscle_driven;
 mod names;
 pub(crate) mod posture;

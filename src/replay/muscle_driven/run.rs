@@ -6,12 +6,13 @@ use super::dynamics::{Layout, MuscleDynamics, MuscleSystem};
 use super::{DriveBuffers, MuscleDrive, MuscleFeedback};
 use crate::model::Model;
 use crate::muscle::virtual_muscle::VirtualMuscle;
-use crate::replay::engine::{crossings_from_records, error_metrics, status_from_error};
+use crate::replay::engine::status_from_error;
 use crate::replay::error::ReplayError;
 use crate::replay::integrator::{
     DelayIntegrator, DelayRodas4, DenseHistory, Dopri5Settings, IntegratorError, Rodas4Settings,
     RodasStepView, StepControl, StepView, uniform_grid,
 };
+use crate::replay::metrics::{crossings_from_records, error_metrics};
 use crate::replay::reference::Reference;
 use crate::replay::settings::{FreeCoordinates, ReplaySettings};
 use crate::replay::{ReplayResult, ReplayStatus, Stats};
