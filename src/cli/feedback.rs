@@ -58,6 +58,11 @@ pub(crate) struct FeedbackArgs {
     /// reported with status step-limit and counts as not stable.
     #[arg(long, default_value_t = FeedbackStudyOptions::default().max_steps)]
     max_steps: usize,
+    /// Grid step (s) on which the feedforward is inverted once per sample count and then
+    /// interpolated in every run (cubic Hermite); 0 inverts it at every evaluation of every
+    /// run instead (exact, about 5× slower).
+    #[arg(long, default_value_t = recruit::pipeline::replay::DRIVE_TABLE_STEP)]
+    drive_step: f64,
 }
 
 fn delay_factor(s: &str) -> Result<f64> {
@@ -99,6 +104,16 @@ pub(crate) fn feedback(a: FeedbackArgs) -> Result<ExitCode> {
         delays,
         samples: a.samples,
         max_steps: a.max_steps,
+        tabulate: if a.drive_step == 0.0 {
+            None
+        } else if a.drive_step.is_finite() && a.drive_step > 0.0 {
+            Some(a.drive_step)
+        } else {
+            return Err(anyhow!(
+                "--drive-step: {} is not a step in seconds (> 0, e.g. 0.00025) or 0 for the exact drive",
+                a.drive_step
+            ));
+        },
         ..FeedbackStudyOptions::default()
     };
     let bar = ProgressBar::new(0).with_style(

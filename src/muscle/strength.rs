@@ -280,8 +280,10 @@ pub struct Strength {
 ///
 /// For [`StrengthModel::RigidTendon`]: `l_M = (L_MT − L_T)/cos α`, `v_M = V_MT/cos α`,
 /// `N = F0·FL(l_M/Lo)·FV(v_M/Lo, l_M/Lo)·cos α` and, if configured, passive
-/// `F0·F_PE1(l_M/Lo, v_M/Lo)·cos α`. A fibre length ≤ 0 (a path shorter than its tendon) gives
-/// the curves' value at 0 length, never a panic.
+/// `F0·F_PE1(l_M/Lo, v_M/Lo)·cos α`. A path no longer than its tendon (`l_M ≤ 0`) is slack:
+/// an inextensible tendon that is not taut transmits nothing, so strength and passive force are
+/// 0 there (the Virtual Muscle's FL is 0.32 at zero length, and reading it there let a slack
+/// muscle carry a third of F0; seed setup 5's gastrocnemius is slack through most of swing).
 pub fn strength(model: &StrengthModel, p: &MuscleParameters, length: f64, speed: f64) -> Strength {
     match model {
         StrengthModel::Constant => Strength {
@@ -295,6 +297,14 @@ pub fn strength(model: &StrengthModel, p: &MuscleParameters, length: f64, speed:
             let lo = p.optimal_fiber_length;
             let l = ((length - p.tendon_length) / cos / lo).max(0.0);
             let v = speed / cos / lo;
+            if l <= 0.0 {
+                return Strength {
+                    strength: 0.0,
+                    passive: 0.0,
+                    fiber_length: 0.0,
+                    fiber_velocity: v,
+                };
+            }
             let active =
                 p.max_isometric_force * curves.force_length(l) * curves.force_velocity(v, l) * cos;
             let passive = passive
@@ -400,6 +410,31 @@ mod tests {
             strength(&StrengthModel::default(), &p, 0.2, 5.0).strength,
             1000.0
         );
+    }
+
+    /// A path no longer than its tendon is slack: no strength and no passive force, although
+    /// the Virtual Muscle's FL is about 0.32 at zero length (so a fibre a hair longer than zero
+    /// still reads a third of F0: the curve's, not the slack rule's, doing).
+    #[test]
+    fn a_path_no_longer_than_its_tendon_is_slack() {
+        let p = MuscleParameters {
+            max_isometric_force: 1000.0,
+            optimal_fiber_length: 0.1,
+            tendon_length: 0.3,
+            pennation_angle: 0.0,
+        };
+        let m = StrengthModel::RigidTendon {
+            curves: Curves::default(),
+            passive: Some(PassiveElastic::seed(1.2)),
+        };
+        let fl0 = VirtualMuscleCurves::default().force_length(0.0);
+        assert!((fl0 - 0.318).abs() < 1e-3, "FL(0) = {fl0}");
+        for length in [0.3, 0.29, 0.0] {
+            let s = strength(&m, &p, length, 0.0);
+            assert_eq!((s.strength, s.passive), (0.0, 0.0), "at {length} m");
+        }
+        let s = strength(&m, &p, 0.3 + 1e-9, 0.0);
+        assert!((s.strength - 1000.0 * fl0).abs() < 1e-3, "{}", s.strength);
     }
 
     #[test]

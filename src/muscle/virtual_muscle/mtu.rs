@@ -268,6 +268,7 @@ impl VirtualMuscle {
     ) -> MuscleOutputs {
         let l0 = self.mtu.optimal_fiber_length;
         let a0 = self.mtu.pennation_angle;
+        let mut slack = false;
         let (l, cos, l_t, v_known) = match self.tendon {
             Tendon::Compliant => {
                 let l = y[0].max(1e-6);
@@ -276,7 +277,8 @@ impl VirtualMuscle {
                 (l, cos, l_t, None)
             }
             Tendon::Rigid => {
-                let x = ((l_mt - self.mtu.tendon_length_at_f0) / l0).max(1e-6);
+                let (x, is_slack) = self.rigid_fibre_projection(l_mt);
+                slack = is_slack;
                 let l = self.pennation.fibre_length(a0, x);
                 let v = self.pennation.fibre_speed(a0, x, v_mt / l0);
                 (l, self.pennation.cos(a0, l).max(1e-3), 1.0, Some(v))
@@ -289,6 +291,7 @@ impl VirtualMuscle {
             activation += pool.fraction * afs[k];
         }
         let (v, active, passive, tendon_force) = match v_known {
+            Some(v) if slack => (v, 0.0, 0.0, 0.0),
             Some(v) => {
                 let (a, p, _) = self.fibre_force(&self.length_terms(&afs, l), v);
                 (v, a, p, (a + p) * cos)
@@ -337,6 +340,15 @@ impl VirtualMuscle {
         }
     }
 
+    /// The fibre's projection on the line of action with a rigid tendon, `x = (L_MT − L0T)/L0`
+    /// (floored at 1e-6 for the activation stages, which divide by the length), and whether the
+    /// MTU is slack (`x ≤ 0`: a path no longer than its tendon). A slack MTU's tendon, active
+    /// and passive forces are 0, as in the static strength ([`crate::muscle::strength`]).
+    fn rigid_fibre_projection(&self, l_mt: f64) -> (f64, bool) {
+        let x = (l_mt - self.mtu.tendon_length_at_f0) / self.mtu.optimal_fiber_length;
+        (x.max(1e-6), x <= 0.0)
+    }
+
     /// The rigid-tendon inverse of the force: at MTU length `l_mt` (m) and speed `v_mt` (m/s),
     /// the activation `Af` at which the tendon force is `force` (N),
     /// `Af = (force/(F0·cos α) − F_PE)/(FL·FV)` with the passive elements at the same fibre
@@ -348,9 +360,18 @@ impl VirtualMuscle {
         }
         let l0 = self.mtu.optimal_fiber_length;
         let a0 = self.mtu.pennation_angle;
-        let x = ((l_mt - self.mtu.tendon_length_at_f0) / l0).max(1e-6);
+        let (x, slack) = self.rigid_fibre_projection(l_mt);
         let l = self.pennation.fibre_length(a0, x);
         let v = self.pennation.fibre_speed(a0, x, v_mt / l0);
+        if slack {
+            // A slack MTU transmits nothing: no activation makes a positive force.
+            return Some(RigidInverse {
+                activation: 0.0,
+                fibre_length: l,
+                fibre_velocity: v,
+                slack: true,
+            });
+        }
         let cos = self.pennation.cos(a0, l).max(1e-3);
         let p = &self.composition.pools()[0].parameters;
         let unit = elements::force_length(p, l) * elements::force_velocity(p, v, l);
@@ -361,6 +382,7 @@ impl VirtualMuscle {
             activation: af,
             fibre_length: l,
             fibre_velocity: v,
+            slack: false,
         })
     }
 
@@ -456,7 +478,7 @@ impl VirtualMuscle {
         };
         match self.tendon {
             Tendon::Rigid => {
-                let x = ((l_mt - l0t) / l0).max(1e-6);
+                let (x, _) = self.rigid_fibre_projection(l_mt);
                 let l = self.pennation.fibre_length(a0, x);
                 let v = self.pennation.fibre_speed(a0, x, v_mt / l0);
                 fill(y, l, v);
@@ -525,6 +547,9 @@ pub struct RigidInverse {
     pub fibre_length: f64,
     /// Fibre velocity, L0/s (lengthening positive).
     pub fibre_velocity: f64,
+    /// The MTU is slack (no longer than its tendon): it transmits no force whatever its
+    /// activation, and `activation` is 0.
+    pub slack: bool,
 }
 
 /// The velocity-independent parts of the fibre force at one fibre length

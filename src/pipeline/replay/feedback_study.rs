@@ -53,6 +53,10 @@ pub struct FeedbackStudyOptions {
     /// Step budget of one run (default 20 000): a run that needs more stops with a step-limit
     /// status and counts as not stable, so that one run cannot hold up the study.
     pub max_steps: usize,
+    /// Grid step (s) on which the feedforward is tabulated once per sample count and
+    /// interpolated in every run ([`super::DriveTable`]; default [`super::DRIVE_TABLE_STEP`],
+    /// 0.25 ms); `None` inverts it at every evaluation of every run (about 5× slower).
+    pub tabulate: Option<f64>,
 }
 
 impl Default for FeedbackStudyOptions {
@@ -78,6 +82,7 @@ impl Default for FeedbackStudyOptions {
                 atol: 1e-8,
             },
             max_steps: 20_000,
+            tabulate: Some(super::DRIVE_TABLE_STEP),
         }
     }
 }
@@ -107,6 +112,13 @@ pub fn parse_afferents(s: &str) -> Result<Vec<AfferentKind>, String> {
             })
             .collect(),
     }
+}
+
+/// The feedforward of one sample count: tabulated, or the forces to invert at every
+/// evaluation.
+enum StudyDrive {
+    Table(super::DriveTable),
+    Exact(SampledForces),
 }
 
 /// One run of the study.
@@ -197,7 +209,7 @@ pub fn default_table(model: &Model) -> FeedbackSection {
 fn run_with(
     ctx: &MuscleContext,
     table: &FeedbackSettings,
-    forces: &SampledForces,
+    drive: &StudyDrive,
     samples: usize,
     afferents: &[AfferentKind],
     scale: f64,
@@ -213,13 +225,18 @@ fn run_with(
         feedback,
         free: None,
         max_steps: study.max_steps,
+        tabulate: None,
+    };
+    let result = match drive {
+        StudyDrive::Table(t) => ctx.run_with_table(&opts, t),
+        StudyDrive::Exact(f) => ctx.run(&opts, Some(f)),
     };
     let run = StudyRun {
         afferents: afferents_label(afferents),
         scale,
         delays: delays.0.clone(),
         samples,
-        result: ctx.run(&opts, Some(forces)).map_err(|e| e.to_string()),
+        result: result.map_err(|e| e.to_string()),
     };
     progress.inc(1);
     run
@@ -276,10 +293,26 @@ pub fn run_feedback_study_with(
     counts.push(opts.samples);
     counts.sort_unstable();
     counts.dedup();
-    let forces: HashMap<usize, SampledForces> = counts
+    // The feedforward of each sample count, tabulated once (it does not depend on the
+    // feedback) unless `tabulate` is None.
+    let forces: HashMap<usize, StudyDrive> = counts
         .par_iter()
-        .map(|&n| ctx.sampled_forces(n).map(|f| (n, f)))
-        .collect::<Result<_, _>>()?;
+        .map(|&n| {
+            let f = ctx.sampled_forces(n)?;
+            let drive = match opts.tabulate {
+                Some(h) => {
+                    let o = MuscleRunOptions {
+                        drive: MuscleDriveMode::Sampled(n),
+                        tabulate: Some(h),
+                        ..MuscleRunOptions::default()
+                    };
+                    StudyDrive::Table(ctx.drive_table(&o, Some(&f))?)
+                }
+                None => StudyDrive::Exact(f),
+            };
+            Ok((n, drive))
+        })
+        .collect::<Result<_, PipelineError>>()?;
     let f_study = &forces[&opts.samples];
     let default_delay = opts
         .delays

@@ -40,6 +40,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 mod diagnose;
+mod drive_table;
 mod error;
 mod feedback_figures;
 mod feedback_study;
@@ -55,6 +56,7 @@ mod write;
 
 use diagnose::*;
 pub use diagnose::{PdCure, SweepDiagnosis};
+pub use drive_table::{DRIVE_TABLE_STEP, DriveTable, TabulatedDrive};
 pub use error::SweepError;
 pub use feedback_study::{
     FeedbackStudy, FeedbackStudyOptions, ScaleAnswer, StudyRun, afferents_label, default_gain,

@@ -68,6 +68,8 @@ pub struct InvertedDrive<'a> {
     af: [Vec<f64>; 5],
     l: [Vec<f64>; 5],
     raw: Vec<f64>,
+    /// Whether each muscle's MTU is slack at `t` (no longer than its tendon).
+    slack: Vec<bool>,
     target: Vec<f64>,
 }
 
@@ -93,6 +95,7 @@ impl<'a> InvertedDrive<'a> {
             af: std::array::from_fn(|_| v()),
             l: std::array::from_fn(|_| v()),
             raw: v(),
+            slack: vec![false; nm],
             target: v(),
         }
     }
@@ -126,6 +129,7 @@ impl MuscleDrive for InvertedDrive<'_> {
                 let a = inv.activation.clamp(0.0, 1.0 - 1e-12);
                 if k == 2 {
                     self.raw[m] = inv.activation;
+                    self.slack[m] = inv.slack;
                 }
                 self.af[k][m] = a;
                 self.l[k][m] = inv.fibre_length;
@@ -144,6 +148,17 @@ impl MuscleDrive for InvertedDrive<'_> {
             let (a, a1) = (self.af[2][m], d1(&self.af, m));
             let (l, l1) = (self.l[2][m], d1(&self.l, m));
             let raw = self.raw[m];
+            if self.slack[m] {
+                // Slack: nothing to drive; overloaded if the target needs force all the same.
+                let f0 = vm.mtu().max_isometric_force;
+                out.neural[m] = 0.0;
+                out.target_force[m] = self.target[m];
+                out.target_activation[m] = 0.0;
+                out.f_int[m] = Some(0.0);
+                out.f_eff[m] = Some(0.0);
+                out.overloaded[m] = self.target[m] > OFF_ACTIVATION * f0;
+                continue;
+            }
             if raw.abs() < OFF_ACTIVATION {
                 out.neural[m] = 0.0;
                 out.target_force[m] = self.target[m];

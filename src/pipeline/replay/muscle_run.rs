@@ -5,13 +5,15 @@
 //! ([`InvertedDrive`]) along continuous recruitment or along the forces recruited at N samples,
 //! with optional reflex loops.
 
+use super::drive_table::{DRIVE_TABLE_STEP, DriveTable, TabulatedDrive};
 use super::muscle_drive::InvertedDrive;
 use super::*;
 use crate::feedback::{FeedbackSection, FeedbackSettings, MuscleStates};
 use crate::muscle::strength::PassiveElastic;
 use crate::muscle::virtual_muscle::{ActivationOptions, Pennation, Tendon, VirtualMuscle};
 use crate::replay::muscle_driven::{
-    MuscleFeedback, MuscleIntegrator, MuscleReplay, MuscleReplayResult, MuscleReplaySettings,
+    MuscleDrive, MuscleFeedback, MuscleIntegrator, MuscleReplay, MuscleReplayResult,
+    MuscleReplaySettings,
 };
 use crate::setup::StrengthChoice;
 
@@ -38,6 +40,10 @@ pub struct MuscleRunOptions {
     /// Most integrator steps before the run stops with a step-limit status (default 200 000,
     /// the force-driven replay's).
     pub max_steps: usize,
+    /// Tabulate the feedforward on a grid of this step (s) and interpolate it
+    /// ([`DriveTable`]) instead of inverting it at every evaluation (default `None`: exact at
+    /// the integrator's times).
+    pub tabulate: Option<f64>,
 }
 
 impl Default for MuscleRunOptions {
@@ -48,6 +54,7 @@ impl Default for MuscleRunOptions {
             feedback: None,
             free: None,
             max_steps: MuscleReplaySettings::default().max_steps,
+            tabulate: None,
         }
     }
 }
@@ -165,11 +172,61 @@ impl MuscleContext {
 
     /// One muscle-driven replay over the window; `sampled` gives the forces of a
     /// [`MuscleDriveMode::Sampled`] drive (else they are recruited here).
+    /// With `opts.tabulate`, the feedforward is tabulated first ([`Self::drive_table`]).
     pub fn run(
         &self,
         opts: &MuscleRunOptions,
         sampled: Option<&SampledForces>,
     ) -> Result<MuscleReplayResult, PipelineError> {
+        if opts.tabulate.is_some() {
+            let table = self.drive_table(opts, sampled)?;
+            return self.run_with_table(opts, &table);
+        }
+        let mut drive = self.inverted_drive(opts, sampled)?;
+        self.replay_with(opts, &mut drive)
+    }
+
+    /// The feedforward of `opts`' drive tabulated with step `opts.tabulate` (default
+    /// [`DRIVE_TABLE_STEP`]) over the window: the same for every run with that drive, whatever
+    /// its feedback, so a study computes it once ([`Self::run_with_table`]).
+    pub fn drive_table(
+        &self,
+        opts: &MuscleRunOptions,
+        sampled: Option<&SampledForces>,
+    ) -> Result<DriveTable, PipelineError> {
+        let mut drive = self.inverted_drive(opts, sampled)?;
+        let h = opts.tabulate.unwrap_or(DRIVE_TABLE_STEP);
+        if !(h.is_finite() && h > 0.0) {
+            return Err(input(format!(
+                "the drive table's step must be a positive number of seconds, not {h}"
+            )));
+        }
+        DriveTable::tabulate(
+            self.ctx.model(),
+            self.ctx.reference(),
+            &mut drive,
+            self.ctx.window(),
+            h,
+        )
+        .map_err(|e| input(e.to_string()))
+    }
+
+    /// One muscle-driven replay over the window driven by `table` (from
+    /// [`Self::drive_table`]; `opts.drive` and `opts.tabulate` are not read).
+    pub fn run_with_table(
+        &self,
+        opts: &MuscleRunOptions,
+        table: &DriveTable,
+    ) -> Result<MuscleReplayResult, PipelineError> {
+        self.replay_with(opts, &mut TabulatedDrive::new(table))
+    }
+
+    /// The inverted feedforward of `opts`' drive.
+    fn inverted_drive(
+        &self,
+        opts: &MuscleRunOptions,
+        sampled: Option<&SampledForces>,
+    ) -> Result<InvertedDrive<'_>, PipelineError> {
         let source: Box<dyn ForceSource + '_> = match opts.drive {
             MuscleDriveMode::Continuous => Box::new(self.continuous_source()?),
             MuscleDriveMode::Sampled(n) => match sampled {
@@ -177,6 +234,21 @@ impl MuscleContext {
                 None => Box::new(self.sampled_forces(n)?),
             },
         };
+        let model = self.ctx.model();
+        Ok(InvertedDrive::new(
+            model,
+            &self.muscles,
+            source,
+            self.ctx.reference(),
+        ))
+    }
+
+    /// The replay of `opts` (integrator, feedback, free coordinates, budget) driven by `drive`.
+    fn replay_with(
+        &self,
+        opts: &MuscleRunOptions,
+        drive: &mut dyn MuscleDrive,
+    ) -> Result<MuscleReplayResult, PipelineError> {
         let feedback = opts
             .feedback
             .clone()
@@ -192,10 +264,9 @@ impl MuscleContext {
         let model = self.ctx.model();
         let replay = MuscleReplay::new(model, self.muscles.clone(), feedback, settings)
             .map_err(|e| input(e.to_string()))?;
-        let mut drive = InvertedDrive::new(model, &self.muscles, source, self.ctx.reference());
         let (t0, t1) = self.ctx.window();
         replay
-            .run(self.ctx.reference(), &mut drive, t0, t1)
+            .run(self.ctx.reference(), drive, t0, t1)
             .map_err(|e| input(e.to_string()))
     }
 

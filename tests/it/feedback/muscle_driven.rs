@@ -136,7 +136,7 @@ fn assert_exact_prefix(name: &str, f: &Found) {
 }
 
 #[test]
-#[ignore = "Must-show not met yet: on setup 5 the muscle-driven replay hits the 200 000-step limit at t = 1.485 s (discontinuous feedforward at overloads); see README 'Muscle-driven replay and the study'"]
+#[ignore = "Must-show not met yet: on setup 5 the open-loop muscle-driven replay diverges (ankle beyond 30° at t = 1.497 s with forces recruited at 51 samples): nearly every frame has a muscle whose recruited force falls or rises faster than its activation dynamics allow; see README 'Muscle-driven replay and the study'"]
 fn setup5_muscle_driven_without_feedback_equals_force_driven() {
     crate::require_data!();
     let f = check("setup5.toml", MuscleIntegrator::default());
@@ -204,4 +204,109 @@ fn a_muscle_recruited_at_zero_gets_no_input_and_no_force() {
         idle >= 1,
         "no muscle stays at zero over the frames: the test checks nothing"
     );
+}
+
+/// Seed setup 5's gastrocnemius (its origin moved to Delp's knee-side point, the tendon kept)
+/// is shorter than its tendon through most of swing. Its strength there used to be the Virtual
+/// Muscle's FL at zero length, a third of F0: the recruitment gave it 208 N, the inverse asked
+/// for f_eff ≈ 2e6 f0.5 at a fibre length of 1e-6 L0, its force jumped between 0 and 493 N
+/// with nanometre changes of its length, and the replay stalled at its step budget at
+/// t = 1.525 s. Slack now means no strength and no force: the gastrocnemius gets no input, and
+/// the open-loop replay ends within the budget (it may diverge: the baseline, not a
+/// stall).
+#[test]
+fn a_slack_muscle_gets_no_force_and_setup5_ends_within_its_step_budget() {
+    use recruit::pipeline::replay::MuscleDriveMode;
+    use recruit::replay::ReplayStatus;
+    let ctx = MuscleContext::new(&setup("setup5.toml"), None).unwrap();
+    let sampled = ctx.sampled_forces(51).unwrap();
+    let opts = MuscleRunOptions {
+        drive: MuscleDriveMode::Sampled(51),
+        integrator: MuscleIntegrator::Dopri5 {
+            rtol: 1e-6,
+            atol: 1e-8,
+        },
+        max_steps: 20_000,
+        ..MuscleRunOptions::default()
+    };
+    let md = ctx.run(&opts, Some(&sampled)).unwrap();
+    assert!(
+        !matches!(md.replay.status, ReplayStatus::StepLimit { .. }),
+        "{:?}",
+        md.replay.status
+    );
+    let g = ctx
+        .model()
+        .muscles
+        .iter()
+        .position(|m| m.name == "gastroc_r")
+        .unwrap();
+    let nr = md.replay.times.len();
+    assert!(nr > 50, "only {nr} frames recorded");
+    for r in 0..nr {
+        assert!(
+            md.target_force[(r, g)].abs() < 1e-2 && md.force[(r, g)] == 0.0,
+            "gastroc_r at t = {}: target {} N, force {} N",
+            md.replay.times[r],
+            md.target_force[(r, g)],
+            md.force[(r, g)]
+        );
+    }
+}
+
+/// The feedforward tabulated on a 0.25 ms grid and interpolated (what the study runs) against
+/// the one inverted at every evaluation: same status and time, motion within 5e-3 rad and
+/// forces within 5e-3 F0 (measured 1.8e-3 rad and 1.5e-3 F0 on setup 5, 5.8e-4 rad and
+/// 3.5e-4 F0 on the Gait10dof18musc swing), identical at the window's start.
+#[test]
+fn a_tabulated_drive_follows_the_exact_one() {
+    use recruit::pipeline::replay::{DRIVE_TABLE_STEP, MuscleDriveMode};
+    let ctx = MuscleContext::new(&setup("setup5.toml"), None).unwrap();
+    let sampled = ctx.sampled_forces(51).unwrap();
+    let opts = MuscleRunOptions {
+        drive: MuscleDriveMode::Sampled(51),
+        integrator: MuscleIntegrator::Dopri5 {
+            rtol: 1e-6,
+            atol: 1e-8,
+        },
+        max_steps: 20_000,
+        ..MuscleRunOptions::default()
+    };
+    let exact = ctx.run(&opts, Some(&sampled)).unwrap();
+    let tabulated = ctx
+        .run(
+            &MuscleRunOptions {
+                tabulate: Some(DRIVE_TABLE_STEP),
+                ..opts.clone()
+            },
+            Some(&sampled),
+        )
+        .unwrap();
+    assert_eq!(
+        format!("{:?}", exact.replay.status),
+        format!("{:?}", tabulated.replay.status)
+    );
+    let nr = exact.replay.times.len();
+    assert_eq!(nr, tabulated.replay.times.len());
+    assert!(nr > 50, "only {nr} frames");
+    let (mut dq, mut df) = (0.0f64, 0.0f64);
+    for r in 0..nr {
+        for c in 0..exact.replay.q.ncols() {
+            dq = dq.max((exact.replay.q[(r, c)] - tabulated.replay.q[(r, c)]).abs());
+        }
+        for (m, muscle) in ctx.model().muscles.iter().enumerate() {
+            let d = (exact.force[(r, m)] - tabulated.force[(r, m)]).abs();
+            df = df.max(d / muscle.max_isometric_force);
+            if r == 0 {
+                assert_eq!(
+                    exact.force[(0, m)],
+                    tabulated.force[(0, m)],
+                    "{}",
+                    muscle.name
+                );
+            }
+        }
+    }
+    assert!(dq < 5e-3, "motion differs by {dq} rad");
+    assert!(df < 5e-3, "forces differ by {df} F0");
 }

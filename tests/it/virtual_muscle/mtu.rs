@@ -345,3 +345,39 @@ fn bad_settings_name_the_muscle_and_parameter() {
         "{s}"
     );
 }
+
+/// A rigid-tendon MTU no longer than its tendon is slack: it transmits no force whatever its
+/// activation, and the inverse says so instead of asking for an activation. Just taut, the
+/// force is the curves' (the Virtual Muscle's FL is about 0.32 at zero length).
+#[test]
+fn a_slack_rigid_tendon_transmits_nothing() {
+    let p = mtu("slack", 0.15);
+    let l0t = p.tendon_length_at_f0;
+    let f0 = p.max_isometric_force;
+    let vm = VirtualMuscle::new(
+        p,
+        Composition::default(),
+        ActivationOptions::default(),
+        Tendon::Rigid,
+    )
+    .unwrap();
+    let mut y = vec![0.0; vm.state_dimension()];
+    vm.initial_state(0.0, l0t + 0.1, 0.0, 5.0, &mut y).unwrap();
+    let taut = vm.evaluate(l0t + 0.1, 0.0, 5.0, &y, None, 0.0);
+    assert!(taut.tendon_force > 0.1, "{}", taut.tendon_force);
+    for l_mt in [l0t, l0t - 0.01] {
+        let out = vm.evaluate(l_mt, 0.0, 5.0, &y, None, 0.0);
+        assert_eq!(
+            (out.tendon_force, out.active, out.passive),
+            (0.0, 0.0, 0.0),
+            "at {l_mt} m"
+        );
+        let inv = vm.rigid_activation(l_mt, 0.0, 0.2 * f0).unwrap();
+        assert!(inv.slack && inv.activation == 0.0, "{inv:?}");
+    }
+    let inv = vm.rigid_activation(l0t + 0.1, 0.0, 0.2 * f0).unwrap();
+    assert!(
+        !inv.slack && inv.activation > 0.0 && inv.activation < 1.0,
+        "{inv:?}"
+    );
+}
