@@ -67,24 +67,49 @@ pub struct ExternalLoads {
     pub warnings: Vec<String>,
 }
 
-/// Reads an `ExternalLoads` `.xml` and its data file (path relative to the `.xml`) for `model`.
+/// Reads an `ExternalLoads` `.xml` and its data file (path relative to the `.xml`) for `model`:
+/// [`read_external_loads_file`] then [`ExternalLoadsFile::resolve`].
 pub fn read_external_loads(
     path: impl AsRef<Path>,
     model: &Model,
 ) -> Result<ExternalLoads, OsimError> {
+    read_external_loads_file(path)?.resolve(model)
+}
+
+/// An `ExternalLoads` file and its data, read and interpolated but not yet resolved against a
+/// model: what can be read before (or while) the model is.
+#[derive(Clone, Debug)]
+pub struct ExternalLoadsFile {
+    file: String,
+    text: String,
+    data: Table,
+    columns: Vec<Column>,
+}
+
+/// The `<ExternalLoads>` element of a parsed file.
+fn loads_element<'a, 'i>(
+    ctx: &super::osim::Ctx<'a, 'i>,
+    doc: &'a roxmltree::Document<'i>,
+) -> Result<roxmltree::Node<'a, 'i>, OsimError> {
+    let root = doc.root_element();
+    if root.tag_name().name() == "ExternalLoads" {
+        Ok(root)
+    } else {
+        root.children()
+            .find(|c| c.is_element() && c.tag_name().name() == "ExternalLoads")
+            .ok_or_else(|| ctx.invalid(root, "missing <ExternalLoads>"))
+    }
+}
+
+/// Reads an `ExternalLoads` `.xml` and its data file (path relative to the `.xml`), and fits
+/// the data's interpolation ([`Interpolation::NaturalCubic`]); needs no model.
+pub fn read_external_loads_file(path: impl AsRef<Path>) -> Result<ExternalLoadsFile, OsimError> {
     let path = path.as_ref();
     let file = path.display().to_string();
     let text = read_text(path)?;
     let doc = parse_document(&text, &file)?;
     let ctx = super::osim::xml_ctx(&file, &doc);
-    let root = doc.root_element();
-    let loads = if root.tag_name().name() == "ExternalLoads" {
-        root
-    } else {
-        root.children()
-            .find(|c| c.is_element() && c.tag_name().name() == "ExternalLoads")
-            .ok_or_else(|| ctx.invalid(root, "missing <ExternalLoads>"))?
-    };
+    let loads = loads_element(&ctx, &doc)?;
     let (dnode, datafile) = ctx.required_text(loads, "datafile")?;
     let data_path = path.parent().unwrap_or(Path::new(".")).join(datafile);
     if !data_path.is_file() {
@@ -94,88 +119,114 @@ pub fn read_external_loads(
         ));
     }
     let data = read_sto(&data_path).map_err(|e| OsimError::Data(Box::new(e)))?;
-    let body_of = |n: roxmltree::Node, tag: &str, default: &str| -> Result<usize, OsimError> {
-        let name = match ctx.text(n, tag) {
-            Some((_, t)) if !t.is_empty() => t,
-            _ => default,
+    let columns = interpolate(&data, Interpolation::NaturalCubic);
+    drop(doc);
+    Ok(ExternalLoadsFile {
+        file,
+        text,
+        data,
+        columns,
+    })
+}
+
+impl ExternalLoadsFile {
+    /// Resolves the file's forces against `model` (bodies, data columns).
+    pub fn resolve(self, model: &Model) -> Result<ExternalLoads, OsimError> {
+        let file = &self.file;
+        let doc = parse_document(&self.text, file)?;
+        let ctx = super::osim::xml_ctx(file, &doc);
+        let loads = loads_element(&ctx, &doc)?;
+        let data = &self.data;
+        let body_of = |n: roxmltree::Node, tag: &str, default: &str| -> Result<usize, OsimError> {
+            let name = match ctx.text(n, tag) {
+                Some((_, t)) if !t.is_empty() => t,
+                _ => default,
+            };
+            model.body_index(name).ok_or_else(|| {
+                let known: Vec<&str> = model.bodies.iter().map(|b| b.name.as_str()).collect();
+                ctx.invalid(
+                    n,
+                    format!(
+                        "<{tag}> '{name}' is not a body of model '{}' (bodies: {})",
+                        model.name,
+                        known.join(", ")
+                    ),
+                )
+            })
         };
-        model.body_index(name).ok_or_else(|| {
-            let known: Vec<&str> = model.bodies.iter().map(|b| b.name.as_str()).collect();
-            ctx.invalid(
-                n,
-                format!(
-                    "<{tag}> '{name}' is not a body of model '{}' (bodies: {})",
-                    model.name,
-                    known.join(", ")
-                ),
-            )
-        })
-    };
-    let mut order_warnings = Vec::new();
-    let mut columns_of = |n: roxmltree::Node, tag: &str| -> Result<Option<[usize; 3]>, OsimError> {
-        let id = match ctx.text(n, tag) {
-            Some((_, t)) if !t.is_empty() => t,
-            _ => return Ok(None),
-        };
-        let (cols, in_order) = xyz_columns(&data.names, id)
-            .map_err(|m| ctx.invalid(n, format!("<{tag}> '{id}' {m} in {}", data.source)))?;
-        if !in_order {
-            order_warnings.push(format!(
+        let mut order_warnings = Vec::new();
+        let mut columns_of = |n: roxmltree::Node,
+                              tag: &str|
+         -> Result<Option<[usize; 3]>, OsimError> {
+            let id = match ctx.text(n, tag) {
+                Some((_, t)) if !t.is_empty() => t,
+                _ => return Ok(None),
+            };
+            let (cols, in_order) = xyz_columns(&data.names, id)
+                .map_err(|m| ctx.invalid(n, format!("<{tag}> '{id}' {m} in {}", data.source)))?;
+            if !in_order {
+                order_warnings.push(format!(
                 "{}: the columns of <{tag}> '{id}' are not in x, y, z order ({}); recruit matches them by suffix (OpenSim's tools take them by position)",
                 data.source,
                 cols.map(|i| data.names[i].as_str()).join(", ")
             ));
-        }
-        Ok(Some(cols))
-    };
-    let objects = loads
-        .children()
-        .find(|c| c.is_element() && c.tag_name().name() == "objects")
-        .unwrap_or(loads);
-    let mut forces = Vec::new();
-    for f in objects
-        .children()
-        .filter(|c| c.is_element() && c.tag_name().name() == "ExternalForce")
-    {
-        let name = ctx.name(f)?.to_string();
-        if ctx.bool_or(f, "isDisabled", false)? || !ctx.bool_or(f, "appliesForce", true)? {
-            continue;
-        }
-        let (bnode, bname) = ctx.required_text(f, "applied_to_body")?;
-        let body = model.body_index(bname).ok_or_else(|| {
-            let known: Vec<&str> = model.bodies.iter().map(|b| b.name.as_str()).collect();
-            ctx.invalid(
-                bnode,
-                format!(
-                    "applied_to_body '{bname}' is not a body of model '{}' (bodies: {})",
-                    model.name,
-                    known.join(", ")
-                ),
-            )
-        })?;
-        let spec = ExternalForceSpec {
-            name,
-            body,
-            force_expressed_in: body_of(f, "force_expressed_in_body", "ground")?,
-            point_expressed_in: body_of(f, "point_expressed_in_body", "ground")?,
-            force_columns: columns_of(f, "force_identifier")?,
-            point_columns: columns_of(f, "point_identifier")?,
-            torque_columns: columns_of(f, "torque_identifier")?,
+            }
+            Ok(Some(cols))
         };
-        if spec.force_columns.is_none() && spec.torque_columns.is_none() {
-            return Err(ctx.invalid(
-                f,
-                "no force_identifier or torque_identifier: the force applies nothing",
-            ));
+        let objects = loads
+            .children()
+            .find(|c| c.is_element() && c.tag_name().name() == "objects")
+            .unwrap_or(loads);
+        let mut forces = Vec::new();
+        for f in objects
+            .children()
+            .filter(|c| c.is_element() && c.tag_name().name() == "ExternalForce")
+        {
+            let name = ctx.name(f)?.to_string();
+            if ctx.bool_or(f, "isDisabled", false)? || !ctx.bool_or(f, "appliesForce", true)? {
+                continue;
+            }
+            let (bnode, bname) = ctx.required_text(f, "applied_to_body")?;
+            let body = model.body_index(bname).ok_or_else(|| {
+                let known: Vec<&str> = model.bodies.iter().map(|b| b.name.as_str()).collect();
+                ctx.invalid(
+                    bnode,
+                    format!(
+                        "applied_to_body '{bname}' is not a body of model '{}' (bodies: {})",
+                        model.name,
+                        known.join(", ")
+                    ),
+                )
+            })?;
+            let spec = ExternalForceSpec {
+                name,
+                body,
+                force_expressed_in: body_of(f, "force_expressed_in_body", "ground")?,
+                point_expressed_in: body_of(f, "point_expressed_in_body", "ground")?,
+                force_columns: columns_of(f, "force_identifier")?,
+                point_columns: columns_of(f, "point_identifier")?,
+                torque_columns: columns_of(f, "torque_identifier")?,
+            };
+            if spec.force_columns.is_none() && spec.torque_columns.is_none() {
+                return Err(ctx.invalid(
+                    f,
+                    "no force_identifier or torque_identifier: the force applies nothing",
+                ));
+            }
+            if spec.force_columns.is_none() && spec.point_columns.is_some() {
+                return Err(ctx.invalid(f, "a point is given but no force"));
+            }
+            forces.push(spec);
         }
-        if spec.force_columns.is_none() && spec.point_columns.is_some() {
-            return Err(ctx.invalid(f, "a point is given but no force"));
-        }
-        forces.push(spec);
+        drop(doc);
+        Ok(ExternalLoads {
+            forces,
+            data: self.data,
+            interpolation: Interpolation::NaturalCubic,
+            columns: self.columns,
+            warnings: order_warnings,
+        })
     }
-    let mut loads = ExternalLoads::new(forces, data, Interpolation::NaturalCubic);
-    loads.warnings = order_warnings;
-    Ok(loads)
 }
 
 /// The columns of `labels` that start with `id`, in x, y, z order by their suffix (what follows
@@ -246,19 +297,7 @@ impl ExternalLoads {
     /// Changes the interpolation of the data.
     pub fn set_interpolation(&mut self, interpolation: Interpolation) {
         self.interpolation = interpolation;
-        let t = &self.data.time;
-        self.columns = self
-            .data
-            .data
-            .iter()
-            .map(|y| Column {
-                y: y.clone(),
-                m: match interpolation {
-                    Interpolation::NaturalCubic => natural_second_derivatives(t, y),
-                    Interpolation::Linear => Vec::new(),
-                },
-            })
-            .collect();
+        self.columns = interpolate(&self.data, interpolation);
     }
 
     /// The interpolation in use.
@@ -346,6 +385,21 @@ impl ExternalLoads {
             f.force_expressed_in == 0 && (f.point_columns.is_some() && f.point_expressed_in == 0)
         })
     }
+}
+
+/// The interpolation of every data column.
+fn interpolate(data: &Table, interpolation: Interpolation) -> Vec<Column> {
+    let t = &data.time;
+    data.data
+        .iter()
+        .map(|y| Column {
+            y: y.clone(),
+            m: match interpolation {
+                Interpolation::NaturalCubic => natural_second_derivatives(t, y),
+                Interpolation::Linear => Vec::new(),
+            },
+        })
+        .collect()
 }
 
 /// Second derivatives of the interpolating natural cubic spline through `(x, y)`.

@@ -3,12 +3,17 @@
 
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // `!(a <= b)` deliberately rejects NaN too
 
+mod decimal;
 pub mod external_loads;
 mod model_file;
 pub mod model_toml;
 pub mod osim;
 
-pub use external_loads::{ExternalForceSpec, ExternalLoads, Interpolation, read_external_loads};
+pub(crate) use decimal::parse_fast as parse_f64_fast;
+pub use external_loads::{
+    ExternalForceSpec, ExternalLoads, ExternalLoadsFile, Interpolation, read_external_loads,
+    read_external_loads_file,
+};
 pub use model_file::{ModelFileError, read_model};
 pub use osim::{OsimError, Warning, parse_actuators, parse_osim, read_actuators, read_osim};
 
@@ -50,9 +55,12 @@ pub fn read_input_text(path: &std::path::Path) -> std::io::Result<String> {
             ),
         )
     })?;
-    Ok(if text.contains('\r') {
-        text.replace("\r\n", "\n").replace('\r', "\n")
-    } else {
-        text.to_string()
-    })
+    if text.contains('\r') {
+        return Ok(text.replace("\r\n", "\n").replace('\r', "\n"));
+    }
+    // Valid UTF-8 without `\r`: the bytes become the string as they are (no copy).
+    let bom = bytes.len() - body.len();
+    let mut bytes = bytes;
+    bytes.drain(..bom);
+    Ok(String::from_utf8(bytes).expect("checked above"))
 }

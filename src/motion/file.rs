@@ -205,11 +205,17 @@ pub fn parse_sto(text: &str, source: &str) -> Result<Table, MotionError> {
         }
         row.clear();
         for (i, tok) in raw.split_ascii_whitespace().enumerate() {
-            let label = labels
-                .get(i)
-                .map(String::as_str)
-                .unwrap_or("(beyond the labels)");
-            row.push(parse_number(&file, no, label, tok)?);
+            let v = match crate::io::parse_f64_fast(tok) {
+                Some(v) => v,
+                None => {
+                    let label = labels
+                        .get(i)
+                        .map(String::as_str)
+                        .unwrap_or("(beyond the labels)");
+                    parse_number(&file, no, label, tok)?
+                }
+            };
+            row.push(v);
         }
         push_row(&mut table, &labels, no, &row)?;
     }
@@ -401,11 +407,17 @@ pub fn parse_csv(text: &str, source: &str) -> Result<Table, MotionError> {
             Some(l) => {
                 row.clear();
                 for (i, f) in record.iter().enumerate() {
-                    let label = l
-                        .get(i)
-                        .map(String::as_str)
-                        .unwrap_or("(beyond the labels)");
-                    row.push(parse_number(&file, line, label, f)?);
+                    let v = match crate::io::parse_f64_fast(f) {
+                        Some(v) => v,
+                        None => {
+                            let label = l
+                                .get(i)
+                                .map(String::as_str)
+                                .unwrap_or("(beyond the labels)");
+                            parse_number(&file, line, label, f)?
+                        }
+                    };
+                    row.push(v);
                 }
                 push_row(&mut table, l, line, &row)?;
             }
@@ -421,7 +433,7 @@ pub fn parse_csv(text: &str, source: &str) -> Result<Table, MotionError> {
     require_rows(file, table)
 }
 
-fn check_shape<C: AsRef<[f64]>>(
+pub(crate) fn check_shape<C: AsRef<[f64]>>(
     file: &str,
     time: &[f64],
     labels: &[impl AsRef<str>],

@@ -19,10 +19,12 @@
 //! the samples. Fixed coordinates are constants.
 
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 
 use super::coordinates::{ColumnMapping, CoordinateSeries, coordinates_from_table};
 use super::error::MotionError;
 use super::filter::{FilterSettings, Padding, filtfilt_padded, pad_signal, uniform_interval};
+use super::quintic_fit::NaturalQuintic;
 use super::spline::QuinticSpline;
 use super::table::Table;
 use crate::model::CoordinateKind;
@@ -182,6 +184,21 @@ pub fn smooth(
     } else {
         None
     };
+    // The natural-spline system of the last knots used (columns usually share them).
+    let mut knots: Option<NaturalQuintic> = None;
+    let mut fit = |x: &[f64], y: &[f64]| -> Result<QuinticSpline, MotionError> {
+        let same = |k: &NaturalQuintic| {
+            k.knots().len() == x.len()
+                && k.knots()
+                    .iter()
+                    .zip(x)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        if !knots.as_ref().is_some_and(same) {
+            knots = Some(NaturalQuintic::new(x));
+        }
+        knots.as_ref().expect("just set").fit(y)
+    };
     let mut opensim_iter = opensim.map(|(r, s)| r.into_iter().zip(s));
     let mut next_opensim = opensim_iter.as_mut().and_then(|it| it.next());
     for i in 0..series.names.len() {
@@ -206,9 +223,9 @@ pub fn smooth(
                 // Spline over the padded span too (time extended by odd reflection), as OpenSim
                 // does, so that the natural end conditions lie outside the data.
                 let tp = pad_signal(t, pad, Padding::Odd);
-                QuinticSpline::natural(&tp, &y)?
+                fit(&tp, &y)?
             }
-            Processing::Unfiltered => QuinticSpline::natural(t, &series.q[i])?,
+            Processing::Unfiltered => fit(t, &series.q[i])?,
             Processing::OpenSim(_) => {
                 let (j, s) = next_opensim
                     .take()
@@ -451,6 +468,7 @@ fn opensim_splines(
     let n = time.len();
     let (mut t, mut data): (Vec<f64>, Vec<Vec<f64>>) =
         (time.to_vec(), cols.iter().map(|c| c.to_vec()).collect());
+    let mut lowpass = None;
     if let Some(fc) = s.cutoff_hz {
         if !(fc > 0.0 && fc.is_finite()) {
             return Err(MotionError::Settings {
@@ -497,20 +515,34 @@ fn opensim_splines(
                     break;
                 }
             }
-            for d in data.iter_mut() {
-                let sp = QuinticSpline::natural(&t, d)?;
-                *d = nt.iter().map(|&x| sp.value(x)).collect();
+            // One factorization for every column (they share the time column); the columns
+            // in parallel, the first error in column order reported.
+            let knots = NaturalQuintic::new(&t);
+            let resampled: Vec<Result<Vec<f64>, MotionError>> = data
+                .par_iter()
+                .map(|d| {
+                    let sp = knots.fit(d)?;
+                    Ok(nt.iter().map(|&x| sp.value(x)).collect())
+                })
+                .collect();
+            for (d, r) in data.iter_mut().zip(resampled) {
+                *d = r?;
             }
             t = nt;
         }
-        for d in data.iter_mut() {
-            *d = opensim_lowpass_iir(dtmin, fc, d);
-        }
+        lowpass = Some((dtmin, fc));
     }
-    let splines = data
-        .iter()
-        .map(|d| QuinticSpline::natural(&t, d))
-        .collect::<Result<Vec<_>, _>>()?;
+    // The filter runs with the fit, in the same parallel pass.
+    let opensim_lowpass = |d: &[f64]| match lowpass {
+        Some((dt, fc)) => opensim_lowpass_iir(dt, fc, d),
+        None => d.to_vec(),
+    };
+    let knots = NaturalQuintic::new(&t);
+    let splines: Vec<Result<QuinticSpline, MotionError>> = data
+        .par_iter()
+        .map(|d| knots.fit(&opensim_lowpass(d)))
+        .collect();
+    let splines = splines.into_iter().collect::<Result<Vec<_>, _>>()?;
     // Output frames: findIndex(start) ..= findIndex(end).
     let (r0, r1) = s.time_range.unwrap_or((time[0], time[n - 1]));
     let start = r0.max(t[0]);

@@ -15,6 +15,7 @@ mod file;
 mod filter;
 mod grf;
 mod kinematics;
+mod quintic_fit;
 mod spline;
 mod table;
 
@@ -26,6 +27,7 @@ pub use events::{
     DEFAULT_EVENT_THRESHOLD_N, EventKind, GaitEvent, Phase, PhaseKind, Side, gait_events,
     gait_events_from_table, select_phase,
 };
+pub(crate) use file::{check_shape as check_table_shape, push_f64};
 pub use file::{
     parse_csv, parse_sto, read_csv, read_sto, read_table, write_csv, write_sto, write_table,
 };
@@ -38,5 +40,6 @@ pub use kinematics::{
     Kinematics, OpenSimSettings, Processing, SmoothKinematics, kinematics_from_table,
     opensim_lowpass_iir, smooth,
 };
+pub use quintic_fit::NaturalQuintic;
 pub use spline::{CubicEnds, CubicSpline, QuinticSpline};
 pub use table::Table;

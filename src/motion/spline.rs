@@ -6,8 +6,9 @@
 //! is extended (extrapolation; callers that must not extrapolate check the range themselves).
 
 use super::error::MotionError;
+use super::quintic_fit::NaturalQuintic;
 
-fn check_knots(x: &[f64], y: &[f64], min: usize, what: &str) -> Result<(), MotionError> {
+pub(super) fn check_knots(x: &[f64], y: &[f64], min: usize, what: &str) -> Result<(), MotionError> {
     if x.len() != y.len() {
         return Err(MotionError::Settings {
             name: "spline data",
@@ -233,7 +234,15 @@ pub struct QuinticSpline {
 /// Coefficients s³, s⁴, s⁵ of the quintic with value/first/second derivative (y0, d0, a0) at
 /// s = 0 and (y1, d1, a1) at s = h.
 #[inline]
-fn hermite_high(h: f64, y0: f64, d0: f64, a0: f64, y1: f64, d1: f64, a1: f64) -> [f64; 3] {
+pub(super) fn hermite_high(
+    h: f64,
+    y0: f64,
+    d0: f64,
+    a0: f64,
+    y1: f64,
+    d1: f64,
+    a1: f64,
+) -> [f64; 3] {
     let dd = y1 - y0 - d0 * h - 0.5 * a0 * h * h;
     let e = d1 - d0 - a0 * h;
     let f = a1 - a0;
@@ -247,7 +256,7 @@ fn hermite_high(h: f64, y0: f64, d0: f64, a0: f64, y1: f64, d1: f64, a1: f64) ->
 
 /// (f''', f'''') at s = 0 and at s = h of the Hermite quintic on one interval.
 #[inline]
-fn third_fourth(h: f64, v: [f64; 6]) -> [f64; 4] {
+pub(super) fn third_fourth(h: f64, v: [f64; 6]) -> [f64; 4] {
     let [c3, c4, c5] = hermite_high(h, v[0], v[1], v[2], v[3], v[4], v[5]);
     [
         6.0 * c3,
@@ -263,70 +272,11 @@ impl QuinticSpline {
     ///
     /// Unknowns are f' and f'' at the knots (scaled by the mean spacing); the equations are
     /// continuity of f''' and f'''' at interior knots and the four end conditions, a banded
-    /// system solved by Gaussian elimination with partial pivoting.
+    /// system solved by Gaussian elimination with partial pivoting. The system depends on the
+    /// knots only: to fit several columns on the same knots, factor it once with
+    /// [`NaturalQuintic::new`] and call [`NaturalQuintic::fit`] per column (the same numbers).
     pub fn natural(x: &[f64], y: &[f64]) -> Result<Self, MotionError> {
-        check_knots(x, y, 3, "a natural quintic spline")?;
-        let n = x.len();
-        let hs = (x[n - 1] - x[0]) / (n - 1) as f64;
-        let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
-        // Unknown vector z: z[2i] = f'(x_i)·hs, z[2i+1] = f''(x_i)·hs². Each equation involves
-        // knots i-1..=i+1 (or 0..=1, n-2..=n-1), so at most 6 unknowns around column 2i.
-        let m = 2 * n;
-        let mut band = Banded::new(m, 3, 3);
-        let mut rhs = vec![0.0; m];
-        // Contribution of interval k (knots k, k+1) to f''' and f'''' at its ends, as a linear
-        // map of [y_k, d_k, a_k, y_{k+1}, d_{k+1}, a_{k+1}].
-        // (Computed once per interval: each is used by up to four equations.)
-        let local: Vec<[[f64; 6]; 4]> = h
-            .iter()
-            .map(|&hk| {
-                let mut out = [[0.0; 6]; 4];
-                for j in 0..6 {
-                    let mut v = [0.0; 6];
-                    v[j] = 1.0;
-                    let r = third_fourth(hk, v);
-                    for q in 0..4 {
-                        out[q][j] = r[q];
-                    }
-                }
-                out
-            })
-            .collect();
-        let (hs3, hs4) = (hs.powi(3), hs.powi(4));
-        // Equation row `row` gets sign·(local[q]) of interval k; scaled by hs^(3 or 4).
-        let add =
-            |band: &mut Banded, rhs: &mut [f64], row: usize, k: usize, q: usize, sign: f64| {
-                let l = &local[k];
-                let scale = if q.is_multiple_of(2) { hs3 } else { hs4 };
-                for (end, knot) in [(0, k), (1, k + 1)] {
-                    let cy = l[q][3 * end];
-                    let cd = l[q][3 * end + 1];
-                    let ca = l[q][3 * end + 2];
-                    rhs[row] -= sign * scale * cy * y[knot];
-                    band.add(row, 2 * knot, sign * scale * cd / hs);
-                    band.add(row, 2 * knot + 1, sign * scale * ca / (hs * hs));
-                }
-            };
-        // Ends: f'''(x0) = 0, f''''(x0) = 0 (rows 0, 1); f'''(x_{n-1}) = 0, f'''' = 0 (rows m-2, m-1).
-        add(&mut band, &mut rhs, 0, 0, 0, 1.0);
-        add(&mut band, &mut rhs, 1, 0, 1, 1.0);
-        for i in 1..n - 1 {
-            // Right end of interval i-1 equals left end of interval i.
-            add(&mut band, &mut rhs, 2 * i, i - 1, 2, 1.0);
-            add(&mut band, &mut rhs, 2 * i, i, 0, -1.0);
-            add(&mut band, &mut rhs, 2 * i + 1, i - 1, 3, 1.0);
-            add(&mut band, &mut rhs, 2 * i + 1, i, 1, -1.0);
-        }
-        add(&mut band, &mut rhs, m - 2, n - 2, 2, 1.0);
-        add(&mut band, &mut rhs, m - 1, n - 2, 3, 1.0);
-        let z = band.solve(rhs).ok_or_else(|| MotionError::Settings {
-            name: "spline knots",
-            value: format!("{n} knots from {} to {}", x[0], x[n - 1]),
-            hint: "the natural quintic spline system is singular; knots must be distinct and not extremely uneven".into(),
-        })?;
-        let d: Vec<f64> = (0..n).map(|i| z[2 * i] / hs).collect();
-        let a: Vec<f64> = (0..n).map(|i| z[2 * i + 1] / (hs * hs)).collect();
-        Ok(Self::from_hermite(x, y, &d, &a))
+        NaturalQuintic::new(x).fit(y)
     }
 
     /// The C² piecewise quintic through `(x[i], y[i])` with first derivatives `dy[i]` and
@@ -338,7 +288,7 @@ impl QuinticSpline {
         Ok(Self::from_hermite(x, y, dy, ddy))
     }
 
-    fn from_hermite(x: &[f64], y: &[f64], d: &[f64], a: &[f64]) -> Self {
+    pub(super) fn from_hermite(x: &[f64], y: &[f64], d: &[f64], a: &[f64]) -> Self {
         let c = (0..x.len() - 1)
             .map(|i| {
                 let h = x[i + 1] - x[i];
@@ -383,97 +333,5 @@ impl QuinticSpline {
         let i = interval(&self.x, t);
         let s = t - self.x[i];
         24.0 * self.c[i][4] + 120.0 * self.c[i][5] * s
-    }
-}
-
-/// A square band matrix with `kl` sub- and `ku` super-diagonals, stored with room for the
-/// fill-in of partial pivoting (LAPACK `gbtrf` layout, row-major here).
-struct Banded {
-    n: usize,
-    kl: usize,
-    /// Upper bandwidth after fill-in: ku + kl.
-    kw: usize,
-    /// `a[i][j - i + kl]` for j in i-kl ..= i+kw.
-    a: Vec<f64>,
-    width: usize,
-}
-
-impl Banded {
-    fn new(n: usize, kl: usize, ku: usize) -> Self {
-        let kw = ku + kl;
-        let width = kl + kw + 1;
-        Self {
-            n,
-            kl,
-            kw,
-            a: vec![0.0; n * width],
-            width,
-        }
-    }
-    fn idx(&self, i: usize, j: usize) -> usize {
-        debug_assert!(j + self.kl >= i && j <= i + self.kw);
-        i * self.width + (j + self.kl - i)
-    }
-    fn add(&mut self, i: usize, j: usize, v: f64) {
-        let k = self.idx(i, j);
-        self.a[k] += v;
-    }
-    fn get(&self, i: usize, j: usize) -> f64 {
-        if j + self.kl < i || j > i + self.kw {
-            0.0
-        } else {
-            self.a[self.idx(i, j)]
-        }
-    }
-    /// Gaussian elimination with partial pivoting; `None` if singular.
-    fn solve(mut self, mut b: Vec<f64>) -> Option<Vec<f64>> {
-        let n = self.n;
-        for k in 0..n {
-            // Pivot among rows k..=k+kl.
-            let last = (k + self.kl).min(n - 1);
-            let mut p = k;
-            let mut best = self.get(k, k).abs();
-            for i in k + 1..=last {
-                let v = self.get(i, k).abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            if best == 0.0 || !best.is_finite() {
-                return None;
-            }
-            let jmax = (k + self.kw).min(n - 1);
-            if p != k {
-                for j in k..=jmax {
-                    let (ia, ib) = (self.idx(k, j), self.idx(p, j));
-                    // Row p may not store column j if j > p + kw: impossible since p >= k.
-                    self.a.swap(ia, ib);
-                }
-                b.swap(k, p);
-            }
-            let piv = self.get(k, k);
-            for i in k + 1..=last {
-                let f = self.get(i, k) / piv;
-                if f == 0.0 {
-                    continue;
-                }
-                for j in k..=jmax {
-                    let v = self.get(k, j);
-                    let ii = self.idx(i, j);
-                    self.a[ii] -= f * v;
-                }
-                b[i] -= f * b[k];
-            }
-        }
-        for k in (0..n).rev() {
-            let jmax = (k + self.kw).min(n - 1);
-            let mut s = b[k];
-            for (j, bj) in b.iter().enumerate().take(jmax + 1).skip(k + 1) {
-                s -= self.get(k, j) * bj;
-            }
-            b[k] = s / self.get(k, k);
-        }
-        b.iter().all(|v| v.is_finite()).then_some(b)
     }
 }

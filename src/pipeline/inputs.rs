@@ -3,7 +3,7 @@
 
 use super::PipelineError;
 use crate::dynamics::{ExternalLoad, Workspace, forward_kinematics};
-use crate::io::{ExternalLoads, read_external_loads, read_model};
+use crate::io::{ExternalLoads, ExternalLoadsFile, read_external_loads, read_model};
 use crate::model::{CoordinateKind, Model};
 use crate::motion::{
     ColumnMapping, GroundReactions, Kinematics, Processing, Side, SmoothKinematics,
@@ -75,7 +75,25 @@ pub fn load_motion(
     fixed: &[(String, f64)],
     in_degrees: Option<bool>,
 ) -> Result<MotionData, PipelineError> {
-    let mut table = read_table(path)?;
+    motion_from_table(
+        model,
+        read_table(path)?,
+        processing,
+        mapping,
+        fixed,
+        in_degrees,
+    )
+}
+
+/// [`load_motion`] of a motion table already read (`read_table`).
+pub fn motion_from_table(
+    model: &Model,
+    mut table: crate::motion::Table,
+    processing: &Processing,
+    mapping: &ColumnMapping,
+    fixed: &[(String, f64)],
+    in_degrees: Option<bool>,
+) -> Result<MotionData, PipelineError> {
     if let Some(d) = in_degrees {
         table.in_degrees = Some(d);
     }
@@ -194,6 +212,15 @@ impl Loads {
     /// Reads an OpenSim ExternalLoads `.xml` (and its data file) for `model`.
     pub fn from_external_loads(model: &Model, path: &Path) -> Result<Self, PipelineError> {
         Ok(Loads::External(read_external_loads(path, model)?))
+    }
+
+    /// The loads of an ExternalLoads file already read ([`crate::io::read_external_loads_file`]),
+    /// for `model`.
+    pub fn from_external_loads_file(
+        model: &Model,
+        file: ExternalLoadsFile,
+    ) -> Result<Self, PipelineError> {
+        Ok(Loads::External(file.resolve(model)?))
     }
 
     /// What the reader accepted but the user should know (e.g. ExternalLoads columns not in

@@ -13,6 +13,7 @@ mod resolved;
 mod solve;
 mod solve_output;
 mod solve_plots;
+mod table_text;
 
 pub use id::{
     IdOptions, IdResult, JointAgreement, WinterComparison, compare_with_winter,

@@ -4,12 +4,13 @@
 //! `recruit solve`, `compare` and `replay` all start from one [`ResolvedSetup`].
 
 use super::PipelineError;
-use super::inputs::{Loads, MotionData, load_model, load_motion};
+use super::inputs::{Loads, MotionData, load_model, motion_from_table};
 use crate::io::read_actuators;
+use crate::io::read_external_loads_file;
 use crate::model::{ActuatorSpec, ActuatorSpecKind, Model};
 use crate::motion::{
     ColumnMap, ColumnMapping, FilterSettings, OpenSimSettings, PhaseKind, Processing, Unit,
-    gait_events, select_phase,
+    gait_events, read_table, select_phase,
 };
 use crate::muscle::strength::{
     Curves, HillCurves, MuscleParameters, PassiveElastic, StrengthModel, VirtualMuscleCurves,
@@ -86,21 +87,39 @@ pub fn resolve_setup(setup: &Setup) -> Result<ResolvedSetup, PipelineError> {
             setup.path.display()
         )));
     }
-    let (model, mut warnings) = setup_model(setup)?;
+    // The model, the motion table and the ExternalLoads data are read concurrently (none needs
+    // another to be read); their errors are reported in this order, as if read one by one.
+    let (model, (table, loads_file)) = rayon::join(
+        || setup_model(setup),
+        || {
+            rayon::join(
+                || read_table(&setup.motion_file),
+                || match &setup.loads {
+                    LoadsChoice::ExternalLoads(p) => Some(read_external_loads_file(p)),
+                    _ => None,
+                },
+            )
+        },
+    );
+    let (model, mut warnings) = model?;
     let fixed: Vec<(String, f64)> = setup.fixed.iter().map(|(k, v)| (k.clone(), *v)).collect();
-    let motion = load_motion(
+    let mapping = mapping(setup)?;
+    let motion = motion_from_table(
         &model,
-        &setup.motion_file,
+        table?,
         &processing(setup.filter),
-        &mapping(setup)?,
+        &mapping,
         &fixed,
         setup.in_degrees,
     )?;
     warnings.extend(motion.warnings.iter().cloned());
-    let loads = match &setup.loads {
-        LoadsChoice::None => Loads::None,
-        LoadsChoice::Table(p) => Loads::from_table(&model, p)?,
-        LoadsChoice::ExternalLoads(p) => Loads::from_external_loads(&model, p)?,
+    let loads = match (&setup.loads, loads_file) {
+        (LoadsChoice::None, _) => Loads::None,
+        (LoadsChoice::Table(p), _) => Loads::from_table(&model, p)?,
+        (LoadsChoice::ExternalLoads(_), Some(file)) => {
+            Loads::from_external_loads_file(&model, file?)?
+        }
+        (LoadsChoice::ExternalLoads(p), None) => Loads::from_external_loads(&model, p)?,
     };
     warnings.extend(loads.warnings().iter().cloned());
     let window = window(setup, &model, &motion, &loads)?;

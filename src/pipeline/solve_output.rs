@@ -1,9 +1,10 @@
 //! Writing a solved setup: tables (CSV and `.sto`), `summary.json` and plots.
 
 use super::PipelineError;
-use super::output::{create_dir, save_figures, write_matrix_csv, write_matrix_sto};
+use super::output::{create_dir, save_figures, write_meta};
 use super::solve::SolveResult;
 use super::solve_plots::{MuscleQuantity, PlotMuscles, muscle_figures};
+use super::table_text::{Cells, TableText};
 use crate::report::{Figure, Panel, Series};
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -396,29 +397,66 @@ pub fn solve_figures(r: &SolveResult, which: PlotMuscles) -> Vec<(String, Figure
     out
 }
 
-/// The tables and `summary.json` of a run.
+/// The tables and `summary.json` of a run. Each matrix is formatted once ([`Cells`]), for
+/// its CSV, its `.sto` and `forces.sto`, in parallel, and the files are written in parallel;
+/// the list of files (and the first error, if any) is in the order of the list below.
 fn write_solve_tables(
     r: &SolveResult,
     dir: &Path,
     sto: bool,
 ) -> Result<Vec<PathBuf>, PipelineError> {
-    let mut files = Vec::new();
+    use rayon::prelude::*;
     let time = &r.kinematics.time;
     let muscles: Vec<String> = r.model.muscles.iter().map(|m| m.name.clone()).collect();
     let acts: Vec<String> = r.model.actuators.iter().map(|a| a.name.clone()).collect();
     let coords: Vec<String> = r.model.coordinates.iter().map(|c| c.name.clone()).collect();
+    let mut all = muscles.clone();
+    all.extend(acts.iter().cloned());
+    let rn = r.reaction_names();
+    let (diag_names, diag) = r.diagnostics();
     let criterion = format!(
         "criterion {}, setup {}",
         r.criterion(),
         r.setup.path.display()
     );
-    // (file stem, column names, values, comment lines)
-    type TableSpec<'a> = (&'a str, Vec<String>, &'a DMatrix<f64>, Vec<&'a str>);
-    let tables: Vec<TableSpec> = vec![
+    // The matrices, formatted in parallel: muscle forces, activities, actuators, generalized
+    // forces, reactions, diagnostics.
+    let matrices = [
+        &r.muscle_forces,
+        &r.activities,
+        &r.actuators,
+        &r.tau,
+        &r.reactions,
+        &diag,
+    ];
+    let (time_cells, cells) = rayon::join(
+        || Cells::of_column(time),
+        || {
+            matrices
+                .par_iter()
+                .map(|m| Cells::of_matrix(m))
+                .collect::<Vec<_>>()
+        },
+    );
+    let table = |labels, parts: &[usize]| TableText {
+        time: (time, &time_cells),
+        labels,
+        parts: parts.iter().map(|&k| (matrices[k], &cells[k])).collect(),
+    };
+    enum Job<'a> {
+        /// CSV (and its `.meta.json` with these comments).
+        Csv(TableText<'a>, Vec<&'a str>),
+        /// `.sto` with this name.
+        Sto(TableText<'a>, String),
+        Summary,
+    }
+    // (file, what to write), in the order the files are listed.
+    let mut jobs: Vec<(PathBuf, Job)> = Vec::new();
+    let tables: [(&str, &[String], usize, Vec<&str>); 4] = [
         (
             "muscle_forces",
-            muscles.clone(),
-            &r.muscle_forces,
+            &muscles,
+            0,
             vec![
                 "muscle tensions along their paths, N (active a*N plus any passive force)",
                 &criterion,
@@ -426,8 +464,8 @@ fn write_solve_tables(
         ),
         (
             "activities",
-            muscles.clone(),
-            &r.activities,
+            &muscles,
+            1,
             vec![
                 "muscle activities a = (tension - passive) / strength (dimensionless; > 1 only in overloaded frames)",
                 &criterion,
@@ -435,8 +473,8 @@ fn write_solve_tables(
         ),
         (
             "actuators",
-            acts,
-            &r.actuators,
+            &acts,
+            2,
             vec![
                 "recruited actuator outputs (reserves N m or N, residuals N or N m), OpenSim signs",
                 &criterion,
@@ -444,74 +482,77 @@ fn write_solve_tables(
         ),
         (
             "generalized_forces",
-            coords,
-            &r.tau,
+            &coords,
+            3,
             vec!["inverse-dynamics generalized forces at the samples, N m or N, OpenSim signs"],
         ),
     ];
-    for (stem, names, m, comments) in &tables {
-        let p = dir.join(format!("{stem}.csv"));
-        write_matrix_csv(&p, comments, time, names, m)?;
-        files.push(p);
+    for (stem, names, k, comments) in tables {
+        jobs.push((
+            dir.join(format!("{stem}.csv")),
+            Job::Csv(table(names, &[k]), comments),
+        ));
         if sto {
-            let p = dir.join(format!("{stem}.sto"));
-            write_matrix_sto(&p, &format!("recruit {stem}"), time, names, m)?;
-            files.push(p);
+            jobs.push((
+                dir.join(format!("{stem}.sto")),
+                Job::Sto(table(names, &[k]), format!("recruit {stem}")),
+            ));
         }
     }
     // One force file as OpenSim's Static Optimization writes it (`_StaticOptimization_force.sto`):
     // muscles then actuators, so JointReaction and AnalyzeTool read a recruit result directly.
-    let p = dir.join("forces.sto");
-    let mut all = muscles.clone();
-    all.extend(r.model.actuators.iter().map(|a| a.name.clone()));
-    let forces = DMatrix::from_fn(time.len(), all.len(), |f, k| {
-        if k < muscles.len() {
-            r.muscle_forces[(f, k)]
-        } else {
-            r.actuators[(f, k - muscles.len())]
-        }
-    });
-    write_matrix_sto(&p, "Static Optimization (recruit)", time, &all, &forces)?;
-    files.push(p);
-    let rn = r.reaction_names();
-    let p = dir.join("reactions.csv");
-    write_matrix_csv(
-        &p,
-        &[
-            "joint reactions: force (N) and moment (N m) that the parent body exerts on the child through the joint,",
-            "in the child body's axes, moment about the joint centre; recruited muscle tensions applied along their paths,",
-            "actuator and moving-path-point generalized forces excluded (they act along the coordinates)",
-        ],
-        time,
-        &rn,
-        &r.reactions,
-    )?;
-    files.push(p);
+    jobs.push((
+        dir.join("forces.sto"),
+        Job::Sto(table(&all, &[0, 2]), "Static Optimization (recruit)".into()),
+    ));
+    jobs.push((
+        dir.join("reactions.csv"),
+        Job::Csv(
+            table(&rn, &[4]),
+            vec![
+                "joint reactions: force (N) and moment (N m) that the parent body exerts on the child through the joint,",
+                "in the child body's axes, moment about the joint centre; recruited muscle tensions applied along their paths,",
+                "actuator and moving-path-point generalized forces excluded (they act along the coordinates)",
+            ],
+        ),
+    ));
     if sto {
-        let p = dir.join("reactions.sto");
-        write_matrix_sto(&p, "recruit reactions", time, &rn, &r.reactions)?;
-        files.push(p);
+        jobs.push((
+            dir.join("reactions.sto"),
+            Job::Sto(table(&rn, &[4]), "recruit reactions".into()),
+        ));
     }
-    let (diag_names, diag) = r.diagnostics();
-    let p = dir.join("recruitment.csv");
-    write_matrix_csv(
-        &p,
-        &[
-            "per-frame solver diagnostics: residual = max |C x - tau| over balanced coordinates (N m or N); rows of frames that could not be solved hold not-a-number values (see summary.json frames_unsolved)",
-        ],
-        time,
-        &diag_names,
-        &diag,
-    )?;
-    files.push(p);
-    let summary = r.summary();
-    let p = dir.join("summary.json");
-    let json =
-        serde_json::to_string_pretty(&summary).map_err(|e| PipelineError::Input(e.to_string()))?;
-    std::fs::write(&p, json).map_err(|source| PipelineError::Io {
-        path: p.display().to_string(),
-        source,
-    })?;
-    files.push(p);
-    Ok(files)
+    jobs.push((
+        dir.join("recruitment.csv"),
+        Job::Csv(
+            table(&diag_names, &[5]),
+            vec![
+                "per-frame solver diagnostics: residual = max |C x - tau| over balanced coordinates (N m or N); rows of frames that could not be solved hold not-a-number values (see summary.json frames_unsolved)",
+            ],
+        ),
+    ));
+    jobs.push((dir.join("summary.json"), Job::Summary));
+    let done: Vec<Result<(), PipelineError>> = jobs
+        .par_iter()
+        .map(|(p, job)| match job {
+            Job::Csv(t, comments) => {
+                t.write_csv(p)?;
+                if !comments.is_empty() {
+                    write_meta(p, comments, t.labels, true)?;
+                }
+                Ok(())
+            }
+            Job::Sto(t, name) => t.write_sto(p, name),
+            Job::Summary => {
+                let json = serde_json::to_string_pretty(&r.summary())
+                    .map_err(|e| PipelineError::Input(e.to_string()))?;
+                std::fs::write(p, json).map_err(|source| PipelineError::Io {
+                    path: p.display().to_string(),
+                    source,
+                })
+            }
+        })
+        .collect();
+    done.into_iter().collect::<Result<Vec<()>, _>>()?;
+    Ok(jobs.into_iter().map(|(p, _)| p).collect())
 }

@@ -58,7 +58,8 @@ use forces::{ForceItem, Names, read_force};
 use frames::Frames;
 use roxmltree::Document;
 use std::path::Path;
-use xml::{Ctx, child, describe, set_members};
+pub(crate) use xml::Ctx;
+use xml::{child, describe, set_members};
 
 /// A component that was skipped or approximated, with where it is in the file.
 #[derive(Clone, Debug, PartialEq)]
