@@ -31,37 +31,40 @@ pub fn parse_fast(text: &str) -> Option<f64> {
         }
         _ => false,
     };
+    // Digits go into `m` without overflow checks; at most 19 significant ones (leading zeros
+    // skipped) are accepted, which always fit in a u64.
     let mut m: u64 = 0;
-    // Significant digits taken into `m` (leading zeros not counted) and digits seen.
-    let (mut significant, mut digits) = (0u32, 0u32);
     let mut exponent: i64 = 0;
-    while i < b.len() && b[i].is_ascii_digit() {
-        let d = u64::from(b[i] - b'0');
-        if m != 0 || d != 0 {
-            significant += 1;
-            if significant > 19 {
-                return None;
-            }
-        }
-        m = m * 10 + d;
-        digits += 1;
+    let int_start = i;
+    while i < b.len() && b[i] == b'0' {
         i += 1;
     }
+    let sig_start = i;
+    while i < b.len() && b[i].is_ascii_digit() {
+        m = m.wrapping_mul(10).wrapping_add(u64::from(b[i] - b'0'));
+        i += 1;
+    }
+    let mut significant = i - sig_start;
+    let mut digits = i - int_start;
     if i < b.len() && b[i] == b'.' {
         i += 1;
-        while i < b.len() && b[i].is_ascii_digit() {
-            let d = u64::from(b[i] - b'0');
-            if m != 0 || d != 0 {
-                significant += 1;
-                if significant > 19 {
-                    return None;
-                }
+        let frac_start = i;
+        if significant == 0 {
+            while i < b.len() && b[i] == b'0' {
+                i += 1;
             }
-            m = m * 10 + d;
-            digits += 1;
-            exponent -= 1;
+        }
+        let sig_frac = i;
+        while i < b.len() && b[i].is_ascii_digit() {
+            m = m.wrapping_mul(10).wrapping_add(u64::from(b[i] - b'0'));
             i += 1;
         }
+        significant += i - sig_frac;
+        digits += i - frac_start;
+        exponent -= (i - frac_start) as i64;
+    }
+    if significant > 19 {
+        return None;
     }
     if digits == 0 {
         return None;

@@ -318,8 +318,13 @@ pub fn save_figure(
     stem: &str,
     size: (u32, u32),
 ) -> Result<(), PipelineError> {
-    crate::report::render_png(figure, dir.join(format!("{stem}.png")), size)?;
-    crate::report::render_svg(figure, dir.join(format!("{stem}.svg")), size)?;
+    // PNG and SVG in parallel; the PNG's error first.
+    let (png, svg) = rayon::join(
+        || crate::report::render_png(figure, dir.join(format!("{stem}.png")), size),
+        || crate::report::render_svg(figure, dir.join(format!("{stem}.svg")), size),
+    );
+    png?;
+    svg?;
     Ok(())
 }
 

@@ -77,12 +77,38 @@ fn ensure_font() -> Result<(), PlotError> {
 }
 
 /// Renders `figure` as a PNG of `size = (width, height)` pixels at `path`.
+///
+/// The image is drawn into memory and encoded with the `png` crate's fast settings (the `Sub`
+/// filter on every row, fast deflate): the pixels are those `plotters` draws, but encoding
+/// takes a small part of the time of the adaptive filter and default deflate level that
+/// `plotters` saves with (which were over half the time of rendering a figure).
 pub fn render_png(
     figure: &Figure,
     path: impl AsRef<Path>,
     size: (u32, u32),
 ) -> Result<(), PlotError> {
-    render_file(figure, path.as_ref(), size, BitMapBackend::new)
+    let path = path.as_ref();
+    check(figure, size)?;
+    let mut rgb = vec![255u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw_and_present(&root, figure, size, path)?;
+    }
+    write_png(path, &rgb, size)
+}
+
+/// Encodes 8-bit RGB pixels (rows top to bottom) as the PNG file `path`.
+fn write_png(path: &Path, rgb: &[u8], (width, height): (u32, u32)) -> Result<(), PlotError> {
+    let file = std::fs::File::create(path).map_err(|e| backend(path, e))?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::FilterType::Sub);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::NonAdaptive);
+    let mut writer = encoder.write_header().map_err(|e| backend(path, e))?;
+    writer.write_image_data(rgb).map_err(|e| backend(path, e))?;
+    writer.finish().map_err(|e| backend(path, e))
 }
 
 /// Renders `figure` as an SVG of `size = (width, height)` pixels at `path`.
