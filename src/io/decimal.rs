@@ -118,12 +118,10 @@ mod tests {
 
     fn check(s: &str) {
         let want = s.parse::<f64>();
-        match parse_fast(s) {
-            Some(v) => {
-                let w = want.unwrap_or_else(|_| panic!("{s:?}: fast path read {v}, std refuses"));
-                assert_eq!(v.to_bits(), w.to_bits(), "{s:?}: fast {v:?}, std {w:?}");
-            }
-            None => {} // left to std
+        // `None` is left to std.
+        if let Some(v) = parse_fast(s) {
+            let w = want.unwrap_or_else(|_| panic!("{s:?}: fast path read {v}, std refuses"));
+            assert_eq!(v.to_bits(), w.to_bits(), "{s:?}: fast {v:?}, std {w:?}");
         }
     }
 
