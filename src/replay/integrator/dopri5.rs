@@ -1,91 +1,14 @@
 //! Adaptive Dormand–Prince 5(4) with dense output, events and a per-step hook.
 
+use super::control::StepSizeController;
 use super::tableau::*;
 use super::{
-    IntegratorError, OdeSystem, Stats, StepControlSettings, Tolerance, check_start, eval,
-    first_non_finite, validate_step_control,
+    AdaptiveSettings, IntegratorError, OdeSystem, Stats, check_start, eval, first_non_finite,
 };
 
-/// Settings of [`Dopri5`]. Defaults follow Hairer's `DOPRI5` except the tolerances.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Dopri5Settings {
-    /// Relative tolerance (default `1e-6`). Must be at least `10·ε ≈ 2.2e-15`. The error of
-    /// component `i` is measured against `atol_i + rtol_i·max(|y_i|, |y_new,i|)`.
-    pub rtol: Tolerance,
-    /// Absolute tolerance (default `1e-9`, in the units of each component). Must be ≥ 0.
-    pub atol: Tolerance,
-    /// First trial step, s (default `None`: Hairer's estimate from `f(t0, y0)` and one explicit
-    /// Euler step, §II.4 "Starting step size").
-    pub h_init: Option<f64>,
-    /// Largest step, s (default `None`: `t_end − t0`). Set it to resolve features of `f` that
-    /// the error estimate cannot see, e.g. short pulses in prescribed forces.
-    pub h_max: Option<f64>,
-    /// Maximum number of steps, accepted plus rejected (default 100 000).
-    pub max_steps: usize,
-    /// Safety factor on the optimal step (default 0.9), in (0, 1).
-    pub safety: f64,
-    /// Smallest step-size ratio `h_new/h` (default 0.2), in (0, 1].
-    pub min_factor: f64,
-    /// Largest step-size ratio `h_new/h` (default 10), ≥ 1.
-    pub max_factor: f64,
-    /// Lund stabilisation exponent β of the PI controller (default 0.04; 0 gives the classical
-    /// controller `h·(1/err)^{1/5}`), in [0, 0.2].
-    pub beta: f64,
-}
-
-impl Default for Dopri5Settings {
-    fn default() -> Self {
-        Self {
-            rtol: Tolerance::Scalar(1e-6),
-            atol: Tolerance::Scalar(1e-9),
-            h_init: None,
-            h_max: None,
-            max_steps: 100_000,
-            safety: 0.9,
-            min_factor: 0.2,
-            max_factor: 10.0,
-            beta: 0.04,
-        }
-    }
-}
-
-impl Dopri5Settings {
-    /// Settings with scalar tolerances and the other defaults.
-    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
-        Self {
-            rtol: Tolerance::Scalar(rtol),
-            atol: Tolerance::Scalar(atol),
-            ..Self::default()
-        }
-    }
-
-    /// Checks every field; `n` is the state dimension (for per-component tolerances).
-    pub fn validate(&self, n: usize) -> Result<(), IntegratorError> {
-        validate_step_control(
-            &StepControlSettings {
-                rtol: &self.rtol,
-                atol: &self.atol,
-                h_init: self.h_init,
-                h_max: self.h_max,
-                max_steps: self.max_steps,
-                safety: self.safety,
-                min_factor: self.min_factor,
-                max_factor: self.max_factor,
-                h_init_requirement: "must be finite and > 0, or None for Hairer's estimate",
-                max_factor_requirement: "must be finite and ≥ 1; Hairer uses 10",
-            },
-            n,
-        )?;
-        if !(self.beta >= 0.0 && self.beta <= 0.2) {
-            return Err(IntegratorError::InvalidSetting {
-                field: "beta",
-                value: self.beta,
-                requirement: "must lie in [0, 0.2]; Hairer uses 0.04",
-            });
-        }
-        Ok(())
-    }
-}
+/// Settings of [`Dopri5`]: the [`AdaptiveSettings`] of an error estimate of order 5, with
+/// defaults from Hairer's `DOPRI5` (`max_factor` 10, β = 0.04) except the tolerances.
+pub type Dopri5Settings = AdaptiveSettings<5>;
 
 /// Which sign changes of an event function count.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -297,8 +220,7 @@ impl Dopri5 {
     /// the default), e.g. the last step of the previous one when an integration is restarted
     /// at a known discontinuity. Refused (settings unchanged) unless finite and > 0.
     pub fn set_h_init(&mut self, h_init: Option<f64>) -> Result<(), IntegratorError> {
-        self.settings.h_init = super::checked_h_init(h_init)?;
-        Ok(())
+        self.settings.set_h_init(h_init)
     }
 
     /// State dimension.
@@ -335,13 +257,7 @@ impl Dopri5 {
     ) -> Result<Outcome, IntegratorError> {
         let n = self.n;
         check_start(y, n, t0, t_end)?;
-        let s = &self.settings;
-        let (safety, beta) = (s.safety, s.beta);
-        let expo1 = 0.2 - beta * 0.75;
-        let facc1 = 1.0 / s.min_factor;
-        let facc2 = 1.0 / s.max_factor;
-        let h_max = s.h_max.unwrap_or(f64::INFINITY).min(t_end - t0);
-        let max_steps = s.max_steps;
+        let mut control = StepSizeController::new(&self.settings, t0, t_end);
         let mut stats = Stats::default();
         let mut outcome_events = Vec::new();
 
@@ -366,7 +282,7 @@ impl Dopri5 {
             }
             e.last = g;
         }
-        let mut h = match self.settings.h_init {
+        control.start(match self.settings.h_init {
             Some(h) => h,
             None => initial_step(
                 system,
@@ -374,43 +290,16 @@ impl Dopri5 {
                 t0,
                 y,
                 k1,
-                h_max,
+                control.h_max(),
                 (&mut self.y1, &mut self.ystage),
                 &mut stats,
             )?,
-        }
-        .min(h_max);
+        });
 
         let mut t = t0;
-        let mut facold = 1e-4_f64;
-        let mut reject = false;
-        let mut last_non_finite = None;
-        let rtol = &self.settings.rtol;
-        let atol = &self.settings.atol;
         loop {
-            if stats.steps() >= max_steps {
-                return Err(IntegratorError::MaxSteps {
-                    t,
-                    t_end,
-                    max_steps,
-                });
-            }
-            if 0.1 * h.abs() <= t.abs() * f64::EPSILON || h < f64::MIN_POSITIVE {
-                if let Some((component, value)) = last_non_finite {
-                    return Err(IntegratorError::NonFinite {
-                        what: "trial step",
-                        t,
-                        component,
-                        value,
-                    });
-                }
-                return Err(IntegratorError::StepSizeUnderflow { t, h });
-            }
-            let mut last = false;
-            if t + 1.01 * h >= t_end {
-                h = t_end - t;
-                last = true;
-            }
+            let trial = control.next_trial(t, &stats)?;
+            let (h, t_new, last) = (trial.h, trial.t_new, trial.last);
             // Stages.
             let ys = &mut self.ystage;
             for i in 0..n {
@@ -433,7 +322,6 @@ impl Dopri5 {
                 ys[i] = y[i]
                     + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
             }
-            let t_new = if last { t_end } else { t + h };
             eval(system, t_new, ys, k6, &mut stats)?;
             let y1 = &mut self.y1;
             for i in 0..n {
@@ -441,36 +329,21 @@ impl Dopri5 {
                     + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
             }
             eval(system, t_new, y1, k7, &mut stats)?;
-            // Error estimate (Hairer's norm: RMS over components of err_i / sk_i).
-            let mut err = 0.0;
+            // Error estimate (Hairer's norm).
             for i in 0..n {
-                let e = h
+                self.err[i] = h
                     * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-                self.err[i] = e;
-                let sk = atol.get(i) + rtol.get(i) * y[i].abs().max(y1[i].abs());
-                let r = e / sk;
-                err += r * r;
             }
-            err = (err / n.max(1) as f64).sqrt();
+            let err = self.settings.error_norm(y, y1, &self.err);
             let finite = first_non_finite(y1)
                 .or_else(|| first_non_finite(k7))
                 .or_else(|| first_non_finite(&self.err));
             if finite.is_some() || !err.is_finite() {
                 // A trial that left the domain of f: shrink hard and retry.
-                last_non_finite = finite.or(Some((0, err)));
-                stats.rejected += 1;
-                reject = true;
-                h *= self.settings.min_factor;
+                control.retry_smaller(finite.or(Some((0, err))), &mut stats);
                 continue;
             }
-            last_non_finite = None;
-            let fac11 = if err > 0.0 { err.powf(expo1) } else { 0.0 };
-            if err <= 1.0 {
-                // Accepted.
-                let fac = (fac11 / facold.powf(beta) / safety).clamp(facc2, facc1);
-                let mut h_new = h / fac;
-                facold = err.max(1e-4);
-                stats.accepted += 1;
+            if control.judge(err, &mut stats) {
                 // Dense output coefficients on [t, t_new].
                 let [r1, r2, r3, r4, r5] = &mut self.rcont;
                 for i in 0..n {
@@ -586,17 +459,6 @@ impl Dopri5 {
                         stats,
                     });
                 }
-                h_new = h_new.min(h_max);
-                if reject {
-                    h_new = h_new.min(h);
-                }
-                reject = false;
-                h = h_new;
-            } else {
-                // Rejected: no growth, at most the minimum factor shrink.
-                h /= facc1.min(fac11 / safety);
-                reject = true;
-                stats.rejected += 1;
             }
         }
     }

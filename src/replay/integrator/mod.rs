@@ -22,6 +22,7 @@
 //!
 //! Only forward integration (`t_end > t0`) is supported.
 
+mod control;
 mod delay_rodas;
 mod dopri5;
 mod fixed;
@@ -29,6 +30,7 @@ mod history;
 mod rodas4;
 mod sampler;
 
+pub use control::AdaptiveSettings;
 pub use delay_rodas::DelayRodas4;
 pub use dopri5::{
     DenseStep, Direction, Dopri5, Dopri5Settings, Event, EventHit, Outcome, StepControl, StepHook,
@@ -130,13 +132,13 @@ impl Tolerance {
             Tolerance::PerComponent(v) => v[i],
         }
     }
-    fn values(&self) -> &[f64] {
+    pub(crate) fn values(&self) -> &[f64] {
         match self {
             Tolerance::Scalar(v) => std::slice::from_ref(v),
             Tolerance::PerComponent(v) => v,
         }
     }
-    fn len(&self) -> Option<usize> {
+    pub(crate) fn len(&self) -> Option<usize> {
         match self {
             Tolerance::Scalar(_) => None,
             Tolerance::PerComponent(v) => Some(v.len()),
@@ -239,90 +241,6 @@ pub enum IntegratorError {
         /// The value.
         value: f64,
     },
-}
-
-/// The step-control settings the adaptive integrators share, as validated by
-/// [`validate_step_control`].
-pub(crate) struct StepControlSettings<'a> {
-    pub rtol: &'a Tolerance,
-    pub atol: &'a Tolerance,
-    pub h_init: Option<f64>,
-    pub h_max: Option<f64>,
-    pub max_steps: usize,
-    pub safety: f64,
-    pub min_factor: f64,
-    pub max_factor: f64,
-    /// What an invalid `h_init` is told (names the method's default first step).
-    pub h_init_requirement: &'static str,
-    /// What an invalid `max_factor` is told (names the method's default).
-    pub max_factor_requirement: &'static str,
-}
-
-/// Checks the settings every adaptive integrator shares (tolerances against the state size
-/// `n`, first and largest step, step budget, controller factors).
-pub(crate) fn validate_step_control(
-    c: &StepControlSettings<'_>,
-    n: usize,
-) -> Result<(), IntegratorError> {
-    let bad = |field, value, requirement| {
-        Err(IntegratorError::InvalidSetting {
-            field,
-            value,
-            requirement,
-        })
-    };
-    for (what, tol) in [("rtol", c.rtol), ("atol", c.atol)] {
-        if let Some(len) = tol.len()
-            && len != n
-        {
-            return Err(IntegratorError::DimensionMismatch {
-                what,
-                expected: n,
-                got: len,
-            });
-        }
-    }
-    for &v in c.rtol.values() {
-        if !(v.is_finite() && v >= 10.0 * f64::EPSILON) {
-            return bad(
-                "rtol",
-                v,
-                "must be finite and at least 10·ε ≈ 2.2e-15 (typical: 1e-3 … 1e-10)",
-            );
-        }
-    }
-    for &v in c.atol.values() {
-        if !(v.is_finite() && v >= 0.0) {
-            return bad("atol", v, "must be finite and ≥ 0 (typical: 1e-6 … 1e-12)");
-        }
-    }
-    if let Some(h) = c.h_init
-        && !(h.is_finite() && h > 0.0)
-    {
-        return bad("h_init", h, c.h_init_requirement);
-    }
-    if let Some(h) = c.h_max
-        && (h.is_nan() || h <= 0.0)
-    {
-        return bad("h_max", h, "must be > 0, or None for t_end − t0");
-    }
-    if c.max_steps == 0 {
-        return bad("max_steps", 0.0, "must be at least 1");
-    }
-    if !(c.safety > 0.0 && c.safety < 1.0) {
-        return bad("safety", c.safety, "must lie in (0, 1); Hairer uses 0.9");
-    }
-    if !(c.min_factor > 0.0 && c.min_factor <= 1.0) {
-        return bad(
-            "min_factor",
-            c.min_factor,
-            "must lie in (0, 1]; Hairer uses 0.2",
-        );
-    }
-    if !(c.max_factor >= 1.0 && c.max_factor.is_finite()) {
-        return bad("max_factor", c.max_factor, c.max_factor_requirement);
-    }
-    Ok(())
 }
 
 /// Index and value of the first non-finite component, if any.
@@ -430,16 +348,4 @@ pub(crate) mod tableau {
     pub const D5: f64 = 701980252875.0 / 199316789632.0;
     pub const D6: f64 = -1453857185.0 / 822651844.0;
     pub const D7: f64 = 69997945.0 / 29380423.0;
-}
-
-/// `h_init` for the integrators' `set_h_init`: `None`, or finite and > 0.
-fn checked_h_init(h_init: Option<f64>) -> Result<Option<f64>, IntegratorError> {
-    match h_init {
-        Some(h) if !(h.is_finite() && h > 0.0) => Err(IntegratorError::InvalidSetting {
-            field: "h_init",
-            value: h,
-            requirement: "must be finite and > 0, or None",
-        }),
-        h => Ok(h),
-    }
 }

@@ -15,9 +15,10 @@
 //! allocated once, so a step does not allocate. This suits the small systems of one muscle
 //! (a few states); large systems want a sparse or analytic Jacobian.
 
+use super::control::StepSizeController;
 use super::{
-    IntegratorError, OdeSystem, Stats, StepControl, StepControlSettings, Tolerance, check_start,
-    eval, first_non_finite, validate_step_control,
+    AdaptiveSettings, IntegratorError, OdeSystem, Stats, StepControl, check_start, eval,
+    first_non_finite,
 };
 
 mod coef {
@@ -67,73 +68,10 @@ mod coef {
 }
 use coef::*;
 
-/// Settings of [`Rodas4`].
-#[derive(Clone, Debug, PartialEq)]
-pub struct Rodas4Settings {
-    /// Relative tolerance (default `1e-6`), ≥ `10·ε`.
-    pub rtol: Tolerance,
-    /// Absolute tolerance (default `1e-9`, in each component's units), ≥ 0.
-    pub atol: Tolerance,
-    /// First trial step, s (default `None`: `1e-4·(t_end − t0)`, bounded by `h_max`; the
-    /// controller grows it by up to `max_factor` per step).
-    pub h_init: Option<f64>,
-    /// Largest step, s (default `None`: `t_end − t0`).
-    pub h_max: Option<f64>,
-    /// Maximum number of steps, accepted plus rejected (default 100 000).
-    pub max_steps: usize,
-    /// Safety factor (default 0.9), in (0, 1).
-    pub safety: f64,
-    /// Smallest step ratio `h_new/h` (default 0.2, Hairer's `1/FAC1`), in (0, 1].
-    pub min_factor: f64,
-    /// Largest step ratio `h_new/h` (default 6, Hairer's `1/FAC2`), ≥ 1.
-    pub max_factor: f64,
-}
-
-impl Default for Rodas4Settings {
-    fn default() -> Self {
-        Self {
-            rtol: Tolerance::Scalar(1e-6),
-            atol: Tolerance::Scalar(1e-9),
-            h_init: None,
-            h_max: None,
-            max_steps: 100_000,
-            safety: 0.9,
-            min_factor: 0.2,
-            max_factor: 6.0,
-        }
-    }
-}
-
-impl Rodas4Settings {
-    /// Settings with scalar tolerances and the other defaults.
-    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
-        Self {
-            rtol: Tolerance::Scalar(rtol),
-            atol: Tolerance::Scalar(atol),
-            ..Self::default()
-        }
-    }
-
-    /// Checks every field; `n` is the state dimension (for per-component tolerances).
-    pub fn validate(&self, n: usize) -> Result<(), IntegratorError> {
-        validate_step_control(
-            &StepControlSettings {
-                rtol: &self.rtol,
-                atol: &self.atol,
-                h_init: self.h_init,
-                h_max: self.h_max,
-                max_steps: self.max_steps,
-                safety: self.safety,
-                min_factor: self.min_factor,
-                max_factor: self.max_factor,
-                h_init_requirement: "must be finite and > 0, or None",
-                max_factor_requirement: "must be finite and ≥ 1; Hairer uses 6",
-            },
-            n,
-        )?;
-        Ok(())
-    }
-}
+/// Settings of [`Rodas4`]: the [`AdaptiveSettings`] of an error estimate of order 4 (the
+/// embedded 3rd-order solution), with defaults from Hairer's `RODAS` (`max_factor` 6, the
+/// classical controller β = 0) except the tolerances.
+pub type Rodas4Settings = AdaptiveSettings<4>;
 
 /// Work counters of a Rosenbrock integration.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -260,8 +198,7 @@ impl Rodas4 {
     /// the default), e.g. the last step of the previous one when an integration is restarted
     /// at a known discontinuity. Refused (settings unchanged) unless finite and > 0.
     pub fn set_h_init(&mut self, h_init: Option<f64>) -> Result<(), IntegratorError> {
-        self.settings.h_init = super::checked_h_init(h_init)?;
-        Ok(())
+        self.settings.set_h_init(h_init)
     }
 
     /// State dimension.
@@ -285,45 +222,19 @@ impl Rodas4 {
     ) -> Result<RodasOutcome, IntegratorError> {
         let n = self.n;
         check_start(y, n, t0, t_end)?;
-        let h_max = self.settings.h_max.unwrap_or(f64::INFINITY).min(t_end - t0);
-        let mut h = self
-            .settings
-            .h_init
-            .unwrap_or(1e-4 * (t_end - t0))
-            .min(h_max);
+        let mut control = StepSizeController::new(&self.settings, t0, t_end);
+        control.start(self.settings.h_init.unwrap_or(1e-4 * (t_end - t0)));
         let mut stats = RosenbrockStats::default();
         let mut t = t0;
-        let mut reject = false;
         loop {
-            if stats.steps.steps() >= self.settings.max_steps {
-                return Err(IntegratorError::MaxSteps {
-                    t,
-                    t_end,
-                    max_steps: self.settings.max_steps,
-                });
-            }
-            if 0.1 * h.abs() <= t.abs() * f64::EPSILON || h < f64::MIN_POSITIVE {
-                return Err(IntegratorError::StepSizeUnderflow { t, h });
-            }
-            let mut last = false;
-            if t + 1.01 * h >= t_end {
-                h = t_end - t;
-                last = true;
-            }
-            let t_new = if last { t_end } else { t + h };
-            let err = self.attempt(system, t, y, h, &mut stats)?;
-            let Some(err) = err else {
+            let trial = control.next_trial(t, &stats.steps)?;
+            let (h, t_new, last) = (trial.h, trial.t_new, trial.last);
+            let Some(err) = self.attempt(system, t, y, h, &mut stats)? else {
                 // Singular matrix or non-finite trial: shrink hard.
-                stats.steps.rejected += 1;
-                reject = true;
-                h *= self.settings.min_factor;
+                control.retry_smaller(None, &mut stats.steps);
                 continue;
             };
-            let s = &self.settings;
-            let fac = (err.powf(0.25) / s.safety).clamp(1.0 / s.max_factor, 1.0 / s.min_factor);
-            let mut h_new = h / fac;
-            if err <= 1.0 {
-                stats.steps.accepted += 1;
+            if control.judge(err, &mut stats.steps) {
                 // Dense output on [t, t_new] (y0 and the increment; r2, r3 were written by
                 // `attempt`).
                 {
@@ -336,10 +247,6 @@ impl Rodas4 {
                 y.copy_from_slice(&self.ynew);
                 let t_prev = t;
                 t = t_new;
-                if reject {
-                    h_new = h_new.min(h);
-                }
-                reject = false;
                 if let Some(hook) = hook.as_deref_mut() {
                     let view = RodasStepView {
                         t_prev,
@@ -366,11 +273,6 @@ impl Rodas4 {
                         stats,
                     });
                 }
-                h = h_new.min(h_max);
-            } else {
-                stats.steps.rejected += 1;
-                reject = true;
-                h = h_new;
             }
         }
     }
@@ -487,17 +389,10 @@ impl Rodas4 {
                 rhs[i] + (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i] + C65 * k5[i]) / h;
         }
         lu_solve(lu, piv, n, k6);
-        let rtol = &self.settings.rtol;
-        let atol = &self.settings.atol;
-        let mut err = 0.0;
         for i in 0..n {
-            let y1 = ys[i] + k6[i];
-            self.ynew[i] = y1;
-            let sk = atol.get(i) + rtol.get(i) * y[i].abs().max(y1.abs());
-            let r = k6[i] / sk;
-            err += r * r;
+            self.ynew[i] = ys[i] + k6[i];
         }
-        let err = (err / n.max(1) as f64).sqrt();
+        let err = self.settings.error_norm(y, &self.ynew, k6);
         if !err.is_finite() || first_non_finite(&self.ynew).is_some() {
             return Ok(None);
         }
