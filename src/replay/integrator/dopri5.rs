@@ -1,6 +1,7 @@
 //! Adaptive Dormand–Prince 5(4) with dense output, events and a per-step hook.
 
 use super::control::StepSizeController;
+use super::dense::{AcceptedStep, Dense};
 use super::tableau::*;
 use super::{
     AdaptiveSettings, IntegratorError, OdeSystem, Stats, check_start, eval, first_non_finite,
@@ -122,60 +123,13 @@ pub enum StepControl {
     Stop,
 }
 
-/// Hairer's 4th-order continuous extension over the last accepted step `[t_prev, t_prev + h]`.
-#[derive(Clone, Copy)]
-pub struct DenseStep<'a> {
-    t_prev: f64,
-    h: f64,
-    rcont: &'a [Vec<f64>; 5],
-}
+/// Hairer's 4th-order continuous extension over the last accepted step `[t_prev, t_prev + h]`:
+/// `y(t_prev + s·h) = r1 + s·(r2 + (1−s)·(r3 + s·(r4 + (1−s)·r5)))`.
+pub type DenseStep<'a> = Dense<'a, 5>;
 
-impl DenseStep<'_> {
-    /// Start of the step, s.
-    pub fn t_prev(&self) -> f64 {
-        self.t_prev
-    }
-    /// Length of the step, s.
-    pub fn h(&self) -> f64 {
-        self.h
-    }
-    /// Writes `y(t)` into `out` (length n). Valid for `t` in the step; outside it this
-    /// extrapolates a polynomial and is not accurate.
-    pub fn eval(&self, t: f64, out: &mut [f64]) {
-        let s = (t - self.t_prev) / self.h;
-        let s1 = 1.0 - s;
-        let [r1, r2, r3, r4, r5] = self.rcont;
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])));
-        }
-    }
-    /// The continuous-extension coefficients `r1…r5` (each of length n): `y(t_prev + s·h) =
-    /// r1 + s·(r2 + (1−s)·(r3 + s·(r4 + (1−s)·r5)))`, for keeping past steps (delay history).
-    pub fn coefficients(&self) -> &[Vec<f64>; 5] {
-        self.rcont
-    }
-    /// Component `i` of `y(t)`.
-    pub fn eval_component(&self, t: f64, i: usize) -> f64 {
-        let s = (t - self.t_prev) / self.h;
-        let s1 = 1.0 - s;
-        let [r1, r2, r3, r4, r5] = self.rcont;
-        r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])))
-    }
-}
-
-/// What the hook sees after each accepted step (after event truncation).
-pub struct StepView<'a> {
-    /// Start of the step, s.
-    pub t_prev: f64,
-    /// End of the step, s.
-    pub t: f64,
-    /// State at `t`.
-    pub y: &'a [f64],
-    /// Dense output over `[t_prev, t]`.
-    pub dense: DenseStep<'a>,
-    /// Counters so far.
-    pub stats: Stats,
-}
+/// What the hook of [`Dopri5::integrate`] sees after each accepted step (after event
+/// truncation).
+pub type StepView<'a> = AcceptedStep<'a, 5>;
 
 /// A per-step callback: called after every accepted step; return [`StepControl::Stop`] to end.
 pub type StepHook<'a> = dyn FnMut(&StepView<'_>) -> StepControl + 'a;
@@ -365,11 +319,7 @@ impl Dopri5 {
                 y.copy_from_slice(y1);
                 let t_prev = t;
                 t = t_new;
-                let dense = DenseStep {
-                    t_prev,
-                    h,
-                    rcont: &self.rcont,
-                };
+                let dense = DenseStep::new(t_prev, h, &self.rcont);
                 // Events.
                 let mut stop = None;
                 if !events.is_empty() {

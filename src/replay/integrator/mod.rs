@@ -24,6 +24,7 @@
 
 mod control;
 mod delay_rodas;
+mod dense;
 mod dopri5;
 mod fixed;
 mod history;
@@ -32,6 +33,7 @@ mod sampler;
 
 pub use control::AdaptiveSettings;
 pub use delay_rodas::DelayRodas4;
+pub use dense::{AcceptedStep, Dense};
 pub use dopri5::{
     DenseStep, Direction, Dopri5, Dopri5Settings, Event, EventHit, Outcome, StepControl, StepHook,
     StepView, StopReason,

@@ -16,6 +16,7 @@
 //! (a few states); large systems want a sparse or analytic Jacobian.
 
 use super::control::StepSizeController;
+use super::dense::{AcceptedStep, Dense};
 use super::{
     AdaptiveSettings, IntegratorError, OdeSystem, Stats, StepControl, check_start, eval,
     first_non_finite,
@@ -85,57 +86,12 @@ pub struct RosenbrockStats {
     pub decompositions: usize,
 }
 
-/// The dense output over the last accepted step `[t_prev, t_prev + h]` (3rd order).
-#[derive(Clone, Copy)]
-pub struct RodasDense<'a> {
-    t_prev: f64,
-    h: f64,
-    cont: &'a [Vec<f64>; 4],
-}
-
-impl RodasDense<'_> {
-    /// Start of the step, s.
-    pub fn t_prev(&self) -> f64 {
-        self.t_prev
-    }
-    /// Length of the step, s.
-    pub fn h(&self) -> f64 {
-        self.h
-    }
-    /// Writes `y(t)` into `out` (length n). Valid inside the step; outside it extrapolates.
-    pub fn eval(&self, t: f64, out: &mut [f64]) {
-        let s = (t - self.t_prev) / self.h;
-        let s1 = 1.0 - s;
-        let [y0, dy, r2, r3] = self.cont;
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = y0[i] + s * (dy[i] + s1 * (r2[i] + s * r3[i]));
-        }
-    }
-    /// The coefficients `[y0, y1 − y0, r2, r3]` of `y(t_prev + s·h) = y0 + s·(y1 − y0 +
-    /// (1 − s)·(r2 + s·r3))`, each of length n (for [`super::DenseHistory::record_raw`]).
-    pub fn coefficients(&self) -> [&[f64]; 4] {
-        let [y0, dy, r2, r3] = self.cont;
-        [y0, dy, r2, r3]
-    }
-    /// Component `i` of `y(t)`.
-    pub fn eval_component(&self, t: f64, i: usize) -> f64 {
-        let s = (t - self.t_prev) / self.h;
-        let [y0, dy, r2, r3] = self.cont;
-        y0[i] + s * (dy[i] + (1.0 - s) * (r2[i] + s * r3[i]))
-    }
-}
+/// The dense output over the last accepted step `[t_prev, t_prev + h]` (3rd order): `y(t_prev +
+/// s·h) = y0 + s·(y1 − y0 + (1 − s)·(r2 + s·r3))`, coefficients `[y0, y1 − y0, r2, r3]`.
+pub type RodasDense<'a> = Dense<'a, 4>;
 
 /// What the step hook of [`Rodas4::integrate`] sees after each accepted step.
-pub struct RodasStepView<'a> {
-    /// Start of the step, s.
-    pub t_prev: f64,
-    /// End of the step, s.
-    pub t: f64,
-    /// State at `t`.
-    pub y: &'a [f64],
-    /// Dense output over `[t_prev, t]`.
-    pub dense: RodasDense<'a>,
-}
+pub type RodasStepView<'a> = AcceptedStep<'a, 4>;
 
 /// The step hook of [`Rodas4::integrate`].
 pub type RodasHook<'a> = dyn FnMut(&RodasStepView<'_>) -> StepControl + 'a;
@@ -252,11 +208,8 @@ impl Rodas4 {
                         t_prev,
                         t,
                         y,
-                        dense: RodasDense {
-                            t_prev,
-                            h,
-                            cont: &self.cont,
-                        },
+                        dense: RodasDense::new(t_prev, h, &self.cont),
+                        stats: stats.steps,
                     };
                     if hook(&view) == StepControl::Stop {
                         return Ok(RodasOutcome {
