@@ -147,14 +147,68 @@ fn interval(x: &[f64], t: f64) -> usize {
     }
 }
 
+/// The knots `(x, y)` of a spline or piecewise-linear function (`x` strictly increasing, at
+/// least two, all finite).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Knots {
+    x: Vec<f64>,
+    y: Vec<f64>,
+}
+
+/// Where an abscissa falls among the knots, by SIMM's tests in SIMM's order.
+enum Place {
+    /// Beyond end knot `e` (0 or n − 1): linear extrapolation with the end slope.
+    Outside(usize),
+    /// Within `ROUNDOFF_ERROR` of end knot `e`: the knot's value.
+    AtEnd(usize),
+    /// In the interval `[x[k], x[k+1]]`.
+    Inside(usize),
+}
+
+impl Knots {
+    fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, FunctionError> {
+        check_points(&x, &y)?;
+        Ok(Self { x, y })
+    }
+    /// The abscissae.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+    /// The values at the knots.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+    /// Whether every value is the same (the spline or line through them is constant).
+    fn is_flat(&self) -> bool {
+        self.y.iter().all(|&v| v == self.y[0])
+    }
+    fn place(&self, t: f64) -> Place {
+        let (x, last) = (&self.x, self.x.len() - 1);
+        if t < x[0] {
+            Place::Outside(0)
+        } else if t > x[last] {
+            Place::Outside(last)
+        } else if (t - x[0]).abs() <= ROUNDOFF_ERROR {
+            Place::AtEnd(0)
+        } else if (t - x[last]).abs() <= ROUNDOFF_ERROR {
+            Place::AtEnd(last)
+        } else {
+            Place::Inside(interval(x, t))
+        }
+    }
+    /// `y[e] + (t − x[e])·slope`: the straight line through knot `e`.
+    fn line(&self, e: usize, t: f64, slope: f64) -> f64 {
+        self.y[e] + (t - self.x[e]) * slope
+    }
+}
+
 /// SIMM's cubic spline `y = yₖ + bₖ dx + cₖ dx² + dₖ dx³` with `dx = x − xₖ` on `[xₖ, xₖ₊₁]`
 /// (Forsythe, Malcolm & Moler 1977, `spline`): for four or more points the end conditions make
 /// the third derivative at each end equal that of the cubic through the four end points; three
 /// points use zero-curvature-change ends; two points give a straight line.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CubicSpline {
-    x: Vec<f64>,
-    y: Vec<f64>,
+    knots: Knots,
     b: Vec<f64>,
     c: Vec<f64>,
     d: Vec<f64>,
@@ -163,7 +217,8 @@ pub struct CubicSpline {
 impl CubicSpline {
     /// Fits the spline through `(x, y)`; `x` must strictly increase.
     pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, FunctionError> {
-        check_points(&x, &y)?;
+        let knots = Knots::new(x, y)?;
+        let (x, y) = (&knots.x, &knots.y);
         let n = x.len();
         let mut b = vec![0.0; n];
         let mut c = vec![0.0; n];
@@ -172,7 +227,7 @@ impl CubicSpline {
             let t = TINY_NUMBER.max(x[1] - x[0]);
             b[0] = (y[1] - y[0]) / t;
             b[1] = b[0];
-            return Ok(Self { x, y, b, c, d });
+            return Ok(Self { knots, b, c, d });
         }
         let nm1 = n - 1;
         let nm2 = n - 2;
@@ -222,57 +277,37 @@ impl CubicSpline {
         }
         c[nm1] *= 3.0;
         d[nm1] = d[nm2];
-        Ok(Self { x, y, b, c, d })
+        Ok(Self { knots, b, c, d })
     }
 
     /// The knots.
-    pub fn x(&self) -> &[f64] {
-        &self.x
-    }
-    /// The values at the knots.
-    pub fn y(&self) -> &[f64] {
-        &self.y
+    pub fn knots(&self) -> &Knots {
+        &self.knots
     }
 
     /// Value and derivatives at `t`, exactly as OpenSim's `SimmSpline::calcValue` /
     /// `calcDerivative`.
     pub fn evaluate(&self, t: f64) -> FunctionValue {
-        let n = self.x.len();
-        let (x, y, b, c, d) = (&self.x, &self.y, &self.b, &self.c, &self.d);
-        if t < x[0] {
-            return FunctionValue {
-                value: y[0] + (t - x[0]) * b[0],
-                first: b[0],
+        let (x, y, b, c, d) = (&self.knots.x, &self.knots.y, &self.b, &self.c, &self.d);
+        match self.knots.place(t) {
+            Place::Outside(e) => FunctionValue {
+                value: self.knots.line(e, t, b[e]),
+                first: b[e],
                 second: 0.0,
-            };
-        }
-        if t > x[n - 1] {
-            return FunctionValue {
-                value: y[n - 1] + (t - x[n - 1]) * b[n - 1],
-                first: b[n - 1],
-                second: 0.0,
-            };
-        }
-        if (t - x[0]).abs() <= ROUNDOFF_ERROR {
-            return FunctionValue {
-                value: y[0],
-                first: b[0],
-                second: 2.0 * c[0],
-            };
-        }
-        if (t - x[n - 1]).abs() <= ROUNDOFF_ERROR {
-            return FunctionValue {
-                value: y[n - 1],
-                first: b[n - 1],
-                second: 2.0 * c[n - 1],
-            };
-        }
-        let k = interval(x, t);
-        let dx = t - x[k];
-        FunctionValue {
-            value: y[k] + dx * (b[k] + dx * (c[k] + dx * d[k])),
-            first: b[k] + dx * (2.0 * c[k] + 3.0 * dx * d[k]),
-            second: 2.0 * c[k] + 6.0 * dx * d[k],
+            },
+            Place::AtEnd(e) => FunctionValue {
+                value: y[e],
+                first: b[e],
+                second: 2.0 * c[e],
+            },
+            Place::Inside(k) => {
+                let dx = t - x[k];
+                FunctionValue {
+                    value: y[k] + dx * (b[k] + dx * (c[k] + dx * d[k])),
+                    first: b[k] + dx * (2.0 * c[k] + 3.0 * dx * d[k]),
+                    second: 2.0 * c[k] + 6.0 * dx * d[k],
+                }
+            }
         }
     }
 }
@@ -280,48 +315,36 @@ impl CubicSpline {
 /// Straight lines between knots (OpenSim `PiecewiseLinearFunction`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PiecewiseLinear {
-    x: Vec<f64>,
-    y: Vec<f64>,
+    knots: Knots,
     slope: Vec<f64>,
 }
 
 impl PiecewiseLinear {
     /// Builds the function through `(x, y)`; `x` must strictly increase.
     pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, FunctionError> {
-        check_points(&x, &y)?;
+        let knots = Knots::new(x, y)?;
+        let (x, y) = (&knots.x, &knots.y);
         let n = x.len();
         let mut slope = vec![0.0; n];
         for i in 0..n - 1 {
             slope[i] = (y[i + 1] - y[i]) / TINY_NUMBER.max(x[i + 1] - x[i]);
         }
         slope[n - 1] = slope[n - 2];
-        Ok(Self { x, y, slope })
+        Ok(Self { knots, slope })
     }
 
     /// The knots.
-    pub fn x(&self) -> &[f64] {
-        &self.x
-    }
-    /// The values at the knots.
-    pub fn y(&self) -> &[f64] {
-        &self.y
+    pub fn knots(&self) -> &Knots {
+        &self.knots
     }
 
     /// Value and derivatives at `t` (as OpenSim: the slope of the segment holding `t`).
     pub fn evaluate(&self, t: f64) -> FunctionValue {
-        let n = self.x.len();
-        let (x, y, b) = (&self.x, &self.y, &self.slope);
-        let (value, first) = if t < x[0] {
-            (y[0] + (t - x[0]) * b[0], b[0])
-        } else if t > x[n - 1] {
-            (y[n - 1] + (t - x[n - 1]) * b[n - 1], b[n - 1])
-        } else if (t - x[0]).abs() <= ROUNDOFF_ERROR {
-            (y[0], b[0])
-        } else if (t - x[n - 1]).abs() <= ROUNDOFF_ERROR {
-            (y[n - 1], b[n - 1])
-        } else {
-            let k = interval(x, t);
-            (y[k] + (t - x[k]) * b[k], b[k])
+        let (y, b) = (&self.knots.y, &self.slope);
+        let (value, first) = match self.knots.place(t) {
+            Place::Outside(e) => (self.knots.line(e, t, b[e]), b[e]),
+            Place::AtEnd(e) => (y[e], b[e]),
+            Place::Inside(k) => (self.knots.line(k, t, b[k]), b[k]),
         };
         FunctionValue {
             value,
@@ -386,8 +409,8 @@ impl Function {
             Function::Constant(_) => true,
             Function::Linear { slope, .. } => *slope == 0.0,
             Function::Multiplier { scale, function } => *scale == 0.0 || function.is_constant(),
-            Function::SimmSpline(s) => s.y.iter().all(|&v| v == s.y[0]),
-            Function::PiecewiseLinear(p) => p.y.iter().all(|&v| v == p.y[0]),
+            Function::SimmSpline(s) => s.knots.is_flat(),
+            Function::PiecewiseLinear(p) => p.knots.is_flat(),
             Function::Polynomial { coefficients } => {
                 let n = coefficients.len();
                 coefficients
@@ -460,11 +483,12 @@ mod tests {
     #[test]
     fn simm_spline_interpolates_and_is_twice_continuously_differentiable() {
         let s = knee_spline();
-        for (&x, &y) in s.x().iter().zip(s.y()) {
+        for (&x, &y) in s.knots().x().iter().zip(s.knots().y()) {
             assert!((s.evaluate(x).value - y).abs() < 1e-15);
         }
         // C² at interior knots: left and right limits agree.
-        for &x in &s.x()[1..s.x().len() - 1] {
+        let x = s.knots().x();
+        for &x in &x[1..x.len() - 1] {
             let l = s.evaluate(x - 1e-9);
             let r = s.evaluate(x + 1e-9);
             assert!((l.first - r.first).abs() < 1e-7);

@@ -450,48 +450,48 @@ pub fn path_loads(
                 continue;
             }
             let (a, b) = (&nodes[k], &nodes[k + 1]);
-            let d = b.position - a.position;
-            let l = d.norm();
-            if l == 0.0 || a.body == b.body {
-                continue;
-            }
-            let f = d / l * tension;
-            out.push(ExternalLoad {
-                body: a.body,
-                force: f,
-                point: a.position,
-                torque: Vec3::zeros(),
-            });
-            out.push(ExternalLoad {
-                body: b.body,
-                force: -f,
-                point: b.position,
-                torque: Vec3::zeros(),
-            });
+            push_segment_pull((a.body, a.position), (b.body, b.position), tension, out);
         }
         return;
     }
     collect_points(model, ws, &muscle.path, q, pw);
     for k in 0..pw.points.len().saturating_sub(1) {
-        let d = pw.points[k + 1] - pw.points[k];
-        let l = d.norm();
-        if l == 0.0 || pw.bodies[k] == pw.bodies[k + 1] {
-            continue;
-        }
-        let f = d / l * tension;
-        out.push(ExternalLoad {
-            body: pw.bodies[k],
-            force: f,
-            point: pw.points[k],
-            torque: Vec3::zeros(),
-        });
-        out.push(ExternalLoad {
-            body: pw.bodies[k + 1],
-            force: -f,
-            point: pw.points[k + 1],
-            torque: Vec3::zeros(),
-        });
+        push_segment_pull(
+            (pw.bodies[k], pw.points[k]),
+            (pw.bodies[k + 1], pw.points[k + 1]),
+            tension,
+            out,
+        );
     }
+}
+
+/// The loads of a straight path segment from point `pa` on body `a` to `pb` on body `b` under
+/// `tension`: each end pulled towards the other. Nothing for a segment of zero length or
+/// within one body (its pulls cancel).
+fn push_segment_pull(
+    (a, pa): (usize, Vec3),
+    (b, pb): (usize, Vec3),
+    tension: f64,
+    out: &mut Vec<ExternalLoad>,
+) {
+    let d = pb - pa;
+    let l = d.norm();
+    if l == 0.0 || a == b {
+        return;
+    }
+    let f = d / l * tension;
+    out.push(ExternalLoad {
+        body: a,
+        force: f,
+        point: pa,
+        torque: Vec3::zeros(),
+    });
+    out.push(ExternalLoad {
+        body: b,
+        force: -f,
+        point: pb,
+        torque: Vec3::zeros(),
+    });
 }
 
 /// Generalized force of a muscle's tension through the motion of its moving path points

@@ -65,28 +65,7 @@ pub struct EmgTiming {
 }
 
 /// Errors reading an EMG timing table.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum EmgError {
-    /// The file could not be read.
-    #[error("{path}: cannot read EMG timing table: {source}")]
-    Io {
-        /// File.
-        path: String,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// A line is malformed.
-    #[error("{path}:{line}: {message}")]
-    Parse {
-        /// File.
-        path: String,
-        /// 1-based line.
-        line: usize,
-        /// What is wrong and how to fix it.
-        message: String,
-    },
-}
+pub type EmgError = super::TableError;
 
 impl EmgTiming {
     /// Perry's table as shipped in `data/reference/perry_emg_timing.csv` (embedded at build
@@ -104,6 +83,7 @@ impl EmgTiming {
     /// onset ≤ offset).
     pub fn read(path: &Path) -> Result<Self, EmgError> {
         let text = crate::io::read_input_text(path).map_err(|source| EmgError::Io {
+            what: "EMG timing table",
             path: path.display().to_string(),
             source,
         })?;

@@ -21,28 +21,7 @@ pub struct WinterGait {
 }
 
 /// Errors reading the table.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum WinterError {
-    /// File could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// File.
-        path: String,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// A data row is malformed.
-    #[error("{path}:{line}: {message}")]
-    Parse {
-        /// File.
-        path: String,
-        /// 1-based line.
-        line: usize,
-        /// What is wrong.
-        message: String,
-    },
-}
+pub type WinterError = super::TableError;
 
 /// Reads Winter's normal-gait CSV (`sample,%gait cycle,,,hip angle,knee angle,ankle angle,
 /// horizontal GRF,vertical GRF,hip moment,knee moment,ankle moment`; rows starting with a
@@ -50,6 +29,7 @@ pub enum WinterError {
 pub fn read_winter_normal(path: &Path) -> Result<WinterGait, WinterError> {
     let p = path.display().to_string();
     let text = crate::io::read_input_text(path).map_err(|source| WinterError::Io {
+        what: "Winter's normal-gait table",
         path: p.clone(),
         source,
     })?;

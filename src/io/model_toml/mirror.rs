@@ -48,40 +48,22 @@ impl Reader<'_> {
             c.name = rs(&b.name);
             c.com = b.com.map(flip);
             c.inertia = b.inertia.map(flip_i);
-            c.vaughan = b.vaughan.clone().map(|v| match v {
-                VaughanToml::Thigh {
-                    body_mass,
-                    thigh_length,
-                    mid_thigh_circumference,
-                    hip,
-                    knee,
-                } => VaughanToml::Thigh {
-                    body_mass,
-                    thigh_length,
-                    mid_thigh_circumference,
-                    hip: flip(hip),
-                    knee: flip(knee),
-                },
-                VaughanToml::Calf { knee, ankle } => VaughanToml::Calf {
-                    knee: flip(knee),
-                    ankle: flip(ankle),
-                },
-                VaughanToml::Foot {
-                    body_mass,
-                    foot_length,
-                    malleolus_height,
-                    malleolus_width,
-                    heel,
-                    toe,
-                } => VaughanToml::Foot {
-                    body_mass,
-                    foot_length,
-                    malleolus_height,
-                    malleolus_width,
-                    heel: flip(heel),
-                    toe: flip(toe),
-                },
-            });
+            // The same landmarks, reflected; masses and lengths stay.
+            match &mut c.vaughan {
+                Some(VaughanToml::Thigh { hip, knee, .. }) => {
+                    *hip = flip(*hip);
+                    *knee = flip(*knee);
+                }
+                Some(VaughanToml::Calf { knee, ankle }) => {
+                    *knee = flip(*knee);
+                    *ankle = flip(*ankle);
+                }
+                Some(VaughanToml::Foot { heel, toe, .. }) => {
+                    *heel = flip(*heel);
+                    *toe = flip(*toe);
+                }
+                None => {}
+            }
             for p in &mut c.part {
                 p.com = flip(p.com);
                 p.offset = flip(p.offset);
