@@ -9,51 +9,16 @@
 
 use std::cell::RefCell;
 
-use super::history::{DelaySet, relay_hook};
-use super::rodas4::{Rodas4, Rodas4Settings, RodasOutcome, RodasStepView, RosenbrockStats};
+use super::history::{Delayed, relay_hook};
+#[cfg(doc)]
+use super::rodas4::Rodas4;
+use super::rodas4::{Rodas4Stages, RodasOutcome, RodasStepView, RosenbrockStats};
 use super::{DenseHistory, IntegratorError, OdeSystem, StepControl};
 
-impl DenseHistory {
-    /// Records an accepted [`Rodas4`] step (its cubic `y0 + s·(y1 − y0 + (1 − s)·(r2 + s·r3))`
-    /// in the nested form of [`DenseHistory::record_raw`]) and drops the steps that ended more
-    /// than the horizon before it.
-    pub fn record_rodas(&mut self, dense: &super::RodasDense<'_>, zeros: &[f64]) {
-        let [y0, dy, r2, r3] = dense.coefficients();
-        self.record_raw(dense.t_prev(), dense.h(), [y0, dy, r2, r3, zeros]);
-    }
-}
-
-/// A [`Rodas4`] for delay systems: steps limited to `min(delays)/1.02`, restarts at the
-/// breakpoints `t0 + Σ n_i·τ_i` (`Σ n_i ≤ 5`), every accepted step recorded into the
-/// [`DenseHistory`] the system reads.
-pub struct DelayRodas4 {
-    inner: Rodas4,
-    set: DelaySet,
-    zeros: Vec<f64>,
-}
+/// A [`Rodas4`] for delay systems ([`Delayed`]).
+pub type DelayRodas4 = Delayed<4, Rodas4Stages>;
 
 impl DelayRodas4 {
-    /// An integrator of dimension `n` for the positive `delays` (s), after validating both.
-    /// `settings.h_max` is lowered to `min(delays)/1.02` if larger.
-    pub fn new(
-        n: usize,
-        mut settings: Rodas4Settings,
-        delays: &[f64],
-    ) -> Result<Self, IntegratorError> {
-        let set = DelaySet::new(delays)?;
-        settings.h_max = set.cap(settings.h_max);
-        Ok(Self {
-            inner: Rodas4::new(n, settings)?,
-            set,
-            zeros: vec![0.0; n],
-        })
-    }
-
-    /// The distinct delays, ascending.
-    pub fn delays(&self) -> &[f64] {
-        self.set.delays()
-    }
-
     /// Integrates from `(t0, y)` to `t_end`, recording steps into `history` (which the system
     /// reads) and calling `hook` after each accepted step. The history should have been
     /// created or [`DenseHistory::reset`] at `(t0, y)`.
@@ -67,10 +32,10 @@ impl DelayRodas4 {
         mut hook: Option<&mut dyn FnMut(&RodasStepView<'_>) -> StepControl>,
     ) -> Result<RodasOutcome, IntegratorError> {
         let mut stats = RosenbrockStats::default();
-        let (inner, zeros) = (&mut self.inner, &self.zeros);
-        let (t, stopped) = self.set.method_of_steps(t0, t_end, |t, t_b, stopped| {
+        let (inner, set) = self.parts();
+        let (t, stopped) = set.method_of_steps(t0, t_end, |t, t_b, stopped| {
             let mut record = |view: &RodasStepView<'_>| {
-                history.borrow_mut().record_rodas(&view.dense, zeros);
+                history.borrow_mut().record(&view.dense);
                 relay_hook(hook.as_deref_mut().map(|h| h(view)), stopped)
             };
             let out = inner.integrate(system, t, y, t_b, Some(&mut record))?;

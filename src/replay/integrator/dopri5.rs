@@ -1,5 +1,6 @@
 //! Adaptive Dormand–Prince 5(4) with dense output, events and a per-step hook.
 
+use super::adaptive::{Adaptive, Stages};
 use super::control::StepSizeController;
 use super::dense::{AcceptedStep, Dense};
 use super::tableau::*;
@@ -134,12 +135,14 @@ pub type StepView<'a> = AcceptedStep<'a, 5>;
 /// A per-step callback: called after every accepted step; return [`StepControl::Stop`] to end.
 pub type StepHook<'a> = dyn FnMut(&StepView<'_>) -> StepControl + 'a;
 
-/// Adaptive Dormand–Prince 5(4) integrator with its preallocated workspace (seven stage
-/// vectors, error and dense-output buffers, all of the state dimension). Build once per state
-/// dimension; [`Dopri5::integrate`] does not allocate except to record located events.
-pub struct Dopri5 {
-    settings: Dopri5Settings,
-    n: usize,
+/// Adaptive Dormand–Prince 5(4) integrator with its preallocated [`Dopri5Stages`]. Build once
+/// per state dimension ([`Adaptive::new`]); [`Dopri5::integrate`] does not allocate except to
+/// record located events.
+pub type Dopri5 = Adaptive<5, Dopri5Stages>;
+
+/// The buffers of [`Dopri5`]: seven stage vectors, error and dense-output buffers, all of the
+/// state dimension.
+pub struct Dopri5Stages {
     k: [Vec<f64>; 7],
     y1: Vec<f64>,
     ystage: Vec<f64>,
@@ -148,40 +151,21 @@ pub struct Dopri5 {
     scratch: Vec<f64>,
 }
 
-impl Dopri5 {
-    /// An integrator for states of dimension `n`, after validating `settings`.
-    pub fn new(n: usize, settings: Dopri5Settings) -> Result<Self, IntegratorError> {
-        settings.validate(n)?;
+impl Stages for Dopri5Stages {
+    fn new(n: usize) -> Self {
         let v = || vec![0.0; n];
-        Ok(Self {
-            settings,
-            n,
+        Self {
             k: std::array::from_fn(|_| v()),
             y1: v(),
             ystage: v(),
             err: v(),
             rcont: std::array::from_fn(|_| v()),
             scratch: v(),
-        })
+        }
     }
+}
 
-    /// The settings in use.
-    pub fn settings(&self) -> &Dopri5Settings {
-        &self.settings
-    }
-
-    /// Sets the first trial step of the next integrations ([`Dopri5Settings::h_init`]; `None`:
-    /// the default), e.g. the last step of the previous one when an integration is restarted
-    /// at a known discontinuity. Refused (settings unchanged) unless finite and > 0.
-    pub fn set_h_init(&mut self, h_init: Option<f64>) -> Result<(), IntegratorError> {
-        self.settings.set_h_init(h_init)
-    }
-
-    /// State dimension.
-    pub fn dimension(&self) -> usize {
-        self.n
-    }
-
+impl Dopri5 {
     /// Integrates `y' = f(t, y)` from `(t0, y)` to `t_end` without events or hook; `y` holds the
     /// final state on success.
     pub fn solve<S: OdeSystem + ?Sized>(
@@ -215,7 +199,7 @@ impl Dopri5 {
         let mut stats = Stats::default();
         let mut outcome_events = Vec::new();
 
-        let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
+        let [k1, k2, k3, k4, k5, k6, k7] = &mut self.work.k;
         eval(system, t0, y, k1, &mut stats)?;
         if let Some((component, value)) = first_non_finite(k1) {
             return Err(IntegratorError::NonFinite {
@@ -245,7 +229,7 @@ impl Dopri5 {
                 y,
                 k1,
                 control.h_max(),
-                (&mut self.y1, &mut self.ystage),
+                (&mut self.work.y1, &mut self.work.ystage),
                 &mut stats,
             )?,
         });
@@ -255,7 +239,7 @@ impl Dopri5 {
             let trial = control.next_trial(t, &stats)?;
             let (h, t_new, last) = (trial.h, trial.t_new, trial.last);
             // Stages.
-            let ys = &mut self.ystage;
+            let ys = &mut self.work.ystage;
             for i in 0..n {
                 ys[i] = y[i] + h * A21 * k1[i];
             }
@@ -277,7 +261,7 @@ impl Dopri5 {
                     + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
             }
             eval(system, t_new, ys, k6, &mut stats)?;
-            let y1 = &mut self.y1;
+            let y1 = &mut self.work.y1;
             for i in 0..n {
                 y1[i] = y[i]
                     + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
@@ -285,13 +269,13 @@ impl Dopri5 {
             eval(system, t_new, y1, k7, &mut stats)?;
             // Error estimate (Hairer's norm).
             for i in 0..n {
-                self.err[i] = h
+                self.work.err[i] = h
                     * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             }
-            let err = self.settings.error_norm(y, y1, &self.err);
+            let err = self.settings.error_norm(y, y1, &self.work.err);
             let finite = first_non_finite(y1)
                 .or_else(|| first_non_finite(k7))
-                .or_else(|| first_non_finite(&self.err));
+                .or_else(|| first_non_finite(&self.work.err));
             if finite.is_some() || !err.is_finite() {
                 // A trial that left the domain of f: shrink hard and retry.
                 control.retry_smaller(finite.or(Some((0, err))), &mut stats);
@@ -299,7 +283,7 @@ impl Dopri5 {
             }
             if control.judge(err, &mut stats) {
                 // Dense output coefficients on [t, t_new].
-                let [r1, r2, r3, r4, r5] = &mut self.rcont;
+                let [r1, r2, r3, r4, r5] = &mut self.work.rcont;
                 for i in 0..n {
                     let ydiff = y1[i] - y[i];
                     let bspl = h * k1[i] - ydiff;
@@ -319,7 +303,7 @@ impl Dopri5 {
                 y.copy_from_slice(y1);
                 let t_prev = t;
                 t = t_new;
-                let dense = DenseStep::new(t_prev, h, &self.rcont);
+                let dense = DenseStep::new(t_prev, h, &self.work.rcont);
                 // Events.
                 let mut stop = None;
                 if !events.is_empty() {
@@ -345,17 +329,17 @@ impl Dopri5 {
                                 &dense,
                                 (t_prev, g_old),
                                 (t, g_new),
-                                &mut self.scratch,
+                                &mut self.work.scratch,
                             );
                             if e.terminal && te < t_stop {
                                 t_stop = te;
                                 stop = Some(index);
                             }
-                            dense.eval(te, &mut self.scratch);
+                            dense.eval(te, &mut self.work.scratch);
                             outcome_events.push(EventHit {
                                 index,
                                 t: te,
-                                y: self.scratch.clone(),
+                                y: self.work.scratch.clone(),
                             });
                         }
                         e.last = g_new;

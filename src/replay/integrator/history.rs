@@ -20,10 +20,11 @@
 use std::cell::RefCell;
 use std::collections::VecDeque;
 
-use super::dopri5::{
-    DenseStep, Dopri5, Dopri5Settings, Outcome, StepControl, StepView, StopReason,
-};
-use super::{IntegratorError, OdeSystem, Stats};
+use super::adaptive::{Adaptive, Stages};
+#[cfg(doc)]
+use super::dopri5::Dopri5;
+use super::dopri5::{Dopri5Stages, Outcome, StepControl, StepView, StopReason};
+use super::{AdaptiveSettings, Dense, IntegratorError, OdeSystem, Stats};
 
 /// One kept step: `[t_prev, t_prev + h]` and its coefficients, five per component, interleaved.
 #[derive(Clone, Debug)]
@@ -86,11 +87,16 @@ impl DenseHistory {
         self.steps.back().map_or(self.t0, |s| s.t_prev + s.h)
     }
 
-    /// Records an accepted [`Dopri5`] step and drops the steps that ended more than the
-    /// horizon before it.
-    pub fn record(&mut self, dense: &DenseStep<'_>) {
-        let [r1, r2, r3, r4, r5] = dense.coefficients();
-        self.record_raw(dense.t_prev(), dense.h(), [r1, r2, r3, r4, r5]);
+    /// Records an accepted step of [`Dopri5`] or [`Rodas4`](super::Rodas4) (its continuous
+    /// extension in the nested form of [`DenseHistory::record_raw`], RODAS4's cubic with
+    /// `r5 = 0`) and drops the steps that ended more than the horizon before it.
+    pub fn record<const M: usize>(&mut self, dense: &Dense<'_, M>) {
+        let c = dense.coefficients();
+        self.keep(
+            dense.t_prev(),
+            dense.h(),
+            |i, j| if j < M { c[j][i] } else { 0.0 },
+        );
     }
 
     /// Records a step of any integrator whose continuous extension over `[t_prev, t_prev + h]`
@@ -98,6 +104,12 @@ impl DenseHistory {
     /// t_prev)/h` (Dopri5's; a Rosenbrock cubic `(1−s)·y0 + s·(y1 + (1−s)·(c2 + s·c3))` is
     /// `r = [y0, y1 − y0, c2, c3, 0]`).
     pub fn record_raw(&mut self, t_prev: f64, h: f64, r: [&[f64]; 5]) {
+        self.keep(t_prev, h, |i, j| r[j][i]);
+    }
+
+    /// Keeps the step `[t_prev, t_prev + h]` with coefficient `j` of component `i` from
+    /// `coef(i, j)`, and drops the steps that ended more than the horizon before it.
+    fn keep(&mut self, t_prev: f64, h: f64, coef: impl Fn(usize, usize) -> f64) {
         let n = self.n;
         let mut kept = self.spare.pop().unwrap_or_else(|| KeptStep {
             t_prev: 0.0,
@@ -107,8 +119,8 @@ impl DenseHistory {
         kept.t_prev = t_prev;
         kept.h = h;
         for i in 0..n {
-            for (j, rj) in r.iter().enumerate() {
-                kept.coef[5 * i + j] = rj[i];
+            for j in 0..5 {
+                kept.coef[5 * i + j] = coef(i, j);
             }
         }
         let t_end = kept.t_prev + kept.h;
@@ -299,25 +311,30 @@ pub(crate) fn relay_hook(answer: Option<StepControl>, stopped: &mut bool) -> Ste
     c
 }
 
-/// A [`Dopri5`] for delay systems: steps limited to the smallest delay, restarts at the
-/// breakpoints, and every accepted step recorded into the [`DenseHistory`].
-pub struct DelayIntegrator {
-    inner: Dopri5,
+/// An adaptive integrator for delay systems: steps limited to `min(delays)/1.02`, restarts at
+/// the breakpoints `t0 + Σ n_i·τ_i` (`Σ n_i ≤ 5`), and every accepted step recorded into the
+/// [`DenseHistory`] the system reads ([`DelayIntegrator`] on DOPRI5, [`DelayRodas4`] on
+/// RODAS4).
+pub struct Delayed<const P: u32, W> {
+    inner: Adaptive<P, W>,
     set: DelaySet,
 }
 
-impl DelayIntegrator {
+/// A [`Dopri5`] for delay systems ([`Delayed`]).
+pub type DelayIntegrator = Delayed<5, Dopri5Stages>;
+
+impl<const P: u32, W: Stages> Delayed<P, W> {
     /// An integrator of dimension `n` for the positive `delays` (s), after validating both.
     /// `settings.h_max` is lowered to `min(delays)/1.02` if larger.
     pub fn new(
         n: usize,
-        mut settings: Dopri5Settings,
+        mut settings: AdaptiveSettings<P>,
         delays: &[f64],
     ) -> Result<Self, IntegratorError> {
         let set = DelaySet::new(delays)?;
         settings.h_max = set.cap(settings.h_max);
         Ok(Self {
-            inner: Dopri5::new(n, settings)?,
+            inner: Adaptive::new(n, settings)?,
             set,
         })
     }
@@ -337,6 +354,13 @@ impl DelayIntegrator {
         self.set.breakpoints(t0, t_end)
     }
 
+    /// The integrator, its delay set, for one method's `integrate`.
+    pub(super) fn parts(&mut self) -> (&mut Adaptive<P, W>, &mut DelaySet) {
+        (&mut self.inner, &mut self.set)
+    }
+}
+
+impl DelayIntegrator {
     /// Integrates from `(t0, y)` to `t_end`, recording steps into `history` (which the system
     /// reads) and calling `hook` after each accepted step. The history should have been
     /// created or [`DenseHistory::reset`] at `(t0, y)`.
@@ -350,8 +374,8 @@ impl DelayIntegrator {
         mut hook: Option<&mut dyn FnMut(&StepView<'_>) -> StepControl>,
     ) -> Result<Outcome, IntegratorError> {
         let mut stats = Stats::default();
-        let inner = &mut self.inner;
-        let (t, stopped) = self.set.method_of_steps(t0, t_end, |t, t_b, stopped| {
+        let (inner, set) = self.parts();
+        let (t, stopped) = set.method_of_steps(t0, t_end, |t, t_b, stopped| {
             let mut record = |view: &StepView<'_>| {
                 history.borrow_mut().record(&view.dense);
                 relay_hook(hook.as_deref_mut().map(|h| h(view)), stopped)

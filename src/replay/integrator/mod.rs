@@ -22,6 +22,7 @@
 //!
 //! Only forward integration (`t_end > t0`) is supported.
 
+mod adaptive;
 mod control;
 mod delay_rodas;
 mod dense;
@@ -31,17 +32,19 @@ mod history;
 mod rodas4;
 mod sampler;
 
+pub use adaptive::{Adaptive, Stages};
 pub use control::AdaptiveSettings;
 pub use delay_rodas::DelayRodas4;
 pub use dense::{AcceptedStep, Dense};
 pub use dopri5::{
-    DenseStep, Direction, Dopri5, Dopri5Settings, Event, EventHit, Outcome, StepControl, StepHook,
-    StepView, StopReason,
+    DenseStep, Direction, Dopri5, Dopri5Settings, Dopri5Stages, Event, EventHit, Outcome,
+    StepControl, StepHook, StepView, StopReason,
 };
 pub use fixed::{FixedMethod, FixedStep};
-pub use history::{DelayIntegrator, DenseHistory};
+pub use history::{DelayIntegrator, Delayed, DenseHistory};
 pub use rodas4::{
-    Rodas4, Rodas4Settings, RodasDense, RodasHook, RodasOutcome, RodasStepView, RosenbrockStats,
+    Rodas4, Rodas4Settings, Rodas4Stages, RodasDense, RodasHook, RodasOutcome, RodasStepView,
+    RosenbrockStats,
 };
 pub use sampler::GridSampler;
 pub(crate) use sampler::uniform_grid;

@@ -15,6 +15,7 @@
 //! allocated once, so a step does not allocate. This suits the small systems of one muscle
 //! (a few states); large systems want a sparse or analytic Jacobian.
 
+use super::adaptive::{Adaptive, Stages};
 use super::control::StepSizeController;
 use super::dense::{AcceptedStep, Dense};
 use super::{
@@ -107,11 +108,12 @@ pub struct RodasOutcome {
     pub stats: RosenbrockStats,
 }
 
-/// RODAS4 with its preallocated workspace (stage vectors, Jacobian and LU of dimension `n`).
-/// Build once per state dimension; [`Rodas4::integrate`] does not allocate.
-pub struct Rodas4 {
-    settings: Rodas4Settings,
-    n: usize,
+/// RODAS4 with its preallocated [`Rodas4Stages`]. Build once per state dimension
+/// ([`Adaptive::new`]); [`Rodas4::integrate`] does not allocate.
+pub type Rodas4 = Adaptive<4, Rodas4Stages>;
+
+/// The buffers of [`Rodas4`]: stage vectors, Jacobian and LU of dimension `n`.
+pub struct Rodas4Stages {
     k: [Vec<f64>; 6],
     f0: Vec<f64>,
     ft: Vec<f64>,
@@ -124,14 +126,10 @@ pub struct Rodas4 {
     cont: [Vec<f64>; 4],
 }
 
-impl Rodas4 {
-    /// An integrator for states of dimension `n`, after validating `settings`.
-    pub fn new(n: usize, settings: Rodas4Settings) -> Result<Self, IntegratorError> {
-        settings.validate(n)?;
+impl Stages for Rodas4Stages {
+    fn new(n: usize) -> Self {
         let v = || vec![0.0; n];
-        Ok(Self {
-            settings,
-            n,
+        Self {
             k: std::array::from_fn(|_| v()),
             f0: v(),
             ft: v(),
@@ -142,26 +140,11 @@ impl Rodas4 {
             lu: vec![0.0; n * n],
             piv: vec![0; n],
             cont: std::array::from_fn(|_| v()),
-        })
+        }
     }
+}
 
-    /// The settings in use.
-    pub fn settings(&self) -> &Rodas4Settings {
-        &self.settings
-    }
-
-    /// Sets the first trial step of the next integrations ([`Rodas4Settings::h_init`]; `None`:
-    /// the default), e.g. the last step of the previous one when an integration is restarted
-    /// at a known discontinuity. Refused (settings unchanged) unless finite and > 0.
-    pub fn set_h_init(&mut self, h_init: Option<f64>) -> Result<(), IntegratorError> {
-        self.settings.set_h_init(h_init)
-    }
-
-    /// State dimension.
-    pub fn dimension(&self) -> usize {
-        self.n
-    }
-
+impl Rodas4 {
     /// Integrates `y' = f(t, y)` from `(t0, y)` to `t_end`, calling `hook` after every
     /// accepted step (with the dense output over it). `y` holds the final state on success.
     ///
@@ -194,13 +177,13 @@ impl Rodas4 {
                 // Dense output on [t, t_new] (y0 and the increment; r2, r3 were written by
                 // `attempt`).
                 {
-                    let [c0, c1, _, _] = &mut self.cont;
+                    let [c0, c1, _, _] = &mut self.work.cont;
                     for i in 0..n {
                         c0[i] = y[i];
-                        c1[i] = self.ynew[i] - y[i];
+                        c1[i] = self.work.ynew[i] - y[i];
                     }
                 }
-                y.copy_from_slice(&self.ynew);
+                y.copy_from_slice(&self.work.ynew);
                 let t_prev = t;
                 t = t_new;
                 if let Some(hook) = hook.as_deref_mut() {
@@ -208,7 +191,7 @@ impl Rodas4 {
                         t_prev,
                         t,
                         y,
-                        dense: RodasDense::new(t_prev, h, &self.cont),
+                        dense: RodasDense::new(t_prev, h, &self.work.cont),
                         stats: stats.steps,
                     };
                     if hook(&view) == StepControl::Stop {
@@ -231,7 +214,7 @@ impl Rodas4 {
     }
 
     /// One trial step of length `h` from `(t, y)`: writes the 4th-order solution into
-    /// `self.ynew` and the dense-output coefficients `r2, r3`, and returns the scaled RMS error
+    /// `self.work.ynew` and the dense-output coefficients `r2, r3`, and returns the scaled RMS error
     /// (`None` when the matrix is singular or the trial is not finite).
     fn attempt<S: OdeSystem + ?Sized>(
         &mut self,
@@ -243,28 +226,34 @@ impl Rodas4 {
     ) -> Result<Option<f64>, IntegratorError> {
         let n = self.n;
         // f, ∂f/∂t and J by forward differences.
-        eval(system, t, y, &mut self.f0, &mut stats.steps)?;
-        if first_non_finite(&self.f0).is_some() {
+        eval(system, t, y, &mut self.work.f0, &mut stats.steps)?;
+        if first_non_finite(&self.work.f0).is_some() {
             return Err(IntegratorError::NonFinite {
                 what: "derivative",
                 t,
-                component: first_non_finite(&self.f0).map_or(0, |c| c.0),
-                value: first_non_finite(&self.f0).map_or(f64::NAN, |c| c.1),
+                component: first_non_finite(&self.work.f0).map_or(0, |c| c.0),
+                value: first_non_finite(&self.work.f0).map_or(f64::NAN, |c| c.1),
             });
         }
         let dt = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
-        eval(system, t + dt, y, &mut self.ft, &mut stats.steps)?;
+        eval(system, t + dt, y, &mut self.work.ft, &mut stats.steps)?;
         for i in 0..n {
-            self.ft[i] = (self.ft[i] - self.f0[i]) / dt;
+            self.work.ft[i] = (self.work.ft[i] - self.work.f0[i]) / dt;
         }
-        self.ystage.copy_from_slice(y);
+        self.work.ystage.copy_from_slice(y);
         for j in 0..n {
             let delta = (f64::EPSILON * y[j].abs().max(1e-5)).sqrt();
-            self.ystage[j] = y[j] + delta;
-            eval(system, t, &self.ystage, &mut self.rhs, &mut stats.steps)?;
-            self.ystage[j] = y[j];
+            self.work.ystage[j] = y[j] + delta;
+            eval(
+                system,
+                t,
+                &self.work.ystage,
+                &mut self.work.rhs,
+                &mut stats.steps,
+            )?;
+            self.work.ystage[j] = y[j];
             for i in 0..n {
-                self.jac[i * n + j] = (self.rhs[i] - self.f0[i]) / delta;
+                self.work.jac[i * n + j] = (self.work.rhs[i] - self.work.f0[i]) / delta;
             }
         }
         stats.jacobians += 1;
@@ -272,25 +261,25 @@ impl Rodas4 {
         let fac = 1.0 / (h * GAMMA);
         for i in 0..n {
             for j in 0..n {
-                self.lu[i * n + j] = -self.jac[i * n + j];
+                self.work.lu[i * n + j] = -self.work.jac[i * n + j];
             }
-            self.lu[i * n + i] += fac;
+            self.work.lu[i * n + i] += fac;
         }
         stats.decompositions += 1;
-        if !lu_factor(&mut self.lu, &mut self.piv, n) {
+        if !lu_factor(&mut self.work.lu, &mut self.work.piv, n) {
             return Ok(None);
         }
-        let [k1, k2, k3, k4, k5, k6] = &mut self.k;
+        let [k1, k2, k3, k4, k5, k6] = &mut self.work.k;
         let (lu, piv, ys, rhs, ft) = (
-            &self.lu,
-            &self.piv,
-            &mut self.ystage,
-            &mut self.rhs,
-            &self.ft,
+            &self.work.lu,
+            &self.work.piv,
+            &mut self.work.ystage,
+            &mut self.work.rhs,
+            &self.work.ft,
         );
         // Stage 1.
         for i in 0..n {
-            k1[i] = self.f0[i] + h * D1 * ft[i];
+            k1[i] = self.work.f0[i] + h * D1 * ft[i];
         }
         lu_solve(lu, piv, n, k1);
         // Stage 2.
@@ -343,13 +332,13 @@ impl Rodas4 {
         }
         lu_solve(lu, piv, n, k6);
         for i in 0..n {
-            self.ynew[i] = ys[i] + k6[i];
+            self.work.ynew[i] = ys[i] + k6[i];
         }
-        let err = self.settings.error_norm(y, &self.ynew, k6);
-        if !err.is_finite() || first_non_finite(&self.ynew).is_some() {
+        let err = self.settings.error_norm(y, &self.work.ynew, k6);
+        if !err.is_finite() || first_non_finite(&self.work.ynew).is_some() {
             return Ok(None);
         }
-        let [_, _, r2, r3] = &mut self.cont;
+        let [_, _, r2, r3] = &mut self.work.cont;
         for i in 0..n {
             r2[i] = D21 * k1[i] + D22 * k2[i] + D23 * k3[i] + D24 * k4[i] + D25 * k5[i];
             r3[i] = D31 * k1[i] + D32 * k2[i] + D33 * k3[i] + D34 * k4[i] + D35 * k5[i];
