@@ -351,42 +351,15 @@ impl ModelBuilder {
                     message: format!("optimal_force = {} must be positive", a.optimal_force),
                 });
             }
-            let kind = match &a.kind {
-                ActuatorSpecKind::Coordinate { coordinate } => ActuatorKind::Coordinate {
-                    coordinate: coord_index(coordinate, &ctx)?,
-                },
-                ActuatorSpecKind::Point {
-                    body,
-                    point,
-                    point_is_global,
-                    direction,
-                    force_is_global,
-                } => ActuatorKind::Point {
-                    body: body_lookup(body, &ctx)?,
-                    point: *point,
-                    point_is_global: *point_is_global,
-                    direction: direction.normalize(),
-                    force_is_global: *force_is_global,
-                },
-                ActuatorSpecKind::Torque {
-                    body_a,
-                    body_b,
-                    axis,
-                    torque_is_global,
-                } => ActuatorKind::Torque {
-                    body_a: body_lookup(body_a, &ctx)?,
-                    body_b: body_lookup(body_b, &ctx)?,
-                    axis: axis.normalize(),
-                    torque_is_global: *torque_is_global,
-                },
-            };
-            actuators.push(Actuator {
-                name: a.name.clone(),
-                optimal_force: a.optimal_force,
-                min_control: a.min_control,
-                max_control: a.max_control,
-                kind,
-            });
+            let mut actuator =
+                a.try_map_refs(|b| body_lookup(b, &ctx), |c| coord_index(c, &ctx))?;
+            // Unit directions and axes, whatever length they were given with.
+            match &mut actuator.kind {
+                ActuatorKind::Point { direction, .. } => *direction = direction.normalize(),
+                ActuatorKind::Torque { axis, .. } => *axis = axis.normalize(),
+                ActuatorKind::Coordinate { .. } => {}
+            }
+            actuators.push(actuator);
         }
         let mut feet = [None, None];
         for (k, side) in ["r", "l"].iter().enumerate() {

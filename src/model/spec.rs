@@ -144,54 +144,11 @@ pub struct MuscleSpec {
     pub alternative_paths: Vec<(String, Vec<PathPointSpec>)>,
 }
 
-/// An actuator given by names.
-#[derive(Clone, Debug)]
-pub struct ActuatorSpec {
-    /// Name.
-    pub name: String,
-    /// Strength.
-    pub optimal_force: f64,
-    /// Control bounds.
-    pub min_control: f64,
-    /// Control bounds.
-    pub max_control: f64,
-    /// What it acts on, by names.
-    pub kind: ActuatorSpecKind,
-}
+/// An actuator given by names: its bodies and coordinates are referred to by name.
+pub type ActuatorSpec = Actuator<String>;
 
 /// Actuator targets by name.
-#[derive(Clone, Debug)]
-pub enum ActuatorSpecKind {
-    /// On a coordinate.
-    Coordinate {
-        /// Coordinate name.
-        coordinate: String,
-    },
-    /// A point force.
-    Point {
-        /// Body name.
-        body: String,
-        /// Point.
-        point: Vec3,
-        /// Point in ground.
-        point_is_global: bool,
-        /// Direction.
-        direction: Vec3,
-        /// Direction in ground.
-        force_is_global: bool,
-    },
-    /// A torque between two bodies.
-    Torque {
-        /// Body A name.
-        body_a: String,
-        /// Body B name.
-        body_b: String,
-        /// Axis.
-        axis: Vec3,
-        /// Axis in ground.
-        torque_is_global: bool,
-    },
-}
+pub type ActuatorSpecKind = ActuatorKind<String>;
 
 impl JointSpec {
     pub(super) fn from_joint(model: &Model) -> impl Fn(&Joint) -> JointSpec + '_ {
@@ -280,42 +237,10 @@ impl MuscleSpec {
 
 impl ActuatorSpec {
     pub(super) fn from_actuator(model: &Model, a: &Actuator) -> Self {
-        let bname = |b: usize| model.bodies[b].name.clone();
-        ActuatorSpec {
-            name: a.name.clone(),
-            optimal_force: a.optimal_force,
-            min_control: a.min_control,
-            max_control: a.max_control,
-            kind: match &a.kind {
-                ActuatorKind::Coordinate { coordinate } => ActuatorSpecKind::Coordinate {
-                    coordinate: model.coordinates[*coordinate].name.clone(),
-                },
-                ActuatorKind::Point {
-                    body,
-                    point,
-                    point_is_global,
-                    direction,
-                    force_is_global,
-                } => ActuatorSpecKind::Point {
-                    body: bname(*body),
-                    point: *point,
-                    point_is_global: *point_is_global,
-                    direction: *direction,
-                    force_is_global: *force_is_global,
-                },
-                ActuatorKind::Torque {
-                    body_a,
-                    body_b,
-                    axis,
-                    torque_is_global,
-                } => ActuatorSpecKind::Torque {
-                    body_a: bname(*body_a),
-                    body_b: bname(*body_b),
-                    axis: *axis,
-                    torque_is_global: *torque_is_global,
-                },
-            },
-        }
+        a.map_refs(
+            |&b| model.bodies[b].name.clone(),
+            |&c| model.coordinates[c].name.clone(),
+        )
     }
 }
 
