@@ -177,15 +177,7 @@ impl ModelBuilder {
                         message: format!("range ({}, {}) is empty or NaN", c.range.0, c.range.1),
                     });
                 }
-                coordinates.push(Coordinate {
-                    name: c.name.clone(),
-                    kind: c.kind,
-                    default_value: c.default_value,
-                    range: c.range,
-                    locked: c.locked,
-                    clamped: c.clamped,
-                    joint: k,
-                });
+                coordinates.push(c.clone());
             }
             let mut transform = j.transform.clone();
             for a in transform

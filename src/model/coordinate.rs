@@ -13,6 +13,10 @@ pub enum CoordinateKind {
 /// A generalized coordinate of the model (one position and one speed: `nq = nv` here, since
 /// every joint in scope is built from scalar axes; code that perturbs positions still goes
 /// through [`crate::dynamics::integrate`] so that ball joints can follow).
+///
+/// The builder takes it as given in its joint's [`JointSpec`](super::JointSpec)
+/// ([`CoordinateSpec`](super::CoordinateSpec) is this type) and the model keeps it in joint
+/// order: the joint that owns coordinate `i` is the one whose `coordinates` range holds `i`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Coordinate {
     /// Name (OpenSim's: `hip_flexion_r`, `knee_angle_r`, ...).
@@ -27,6 +31,18 @@ pub struct Coordinate {
     pub locked: bool,
     /// Clamped to its range (OpenSim `clamped`).
     pub clamped: bool,
-    /// Index of the joint that owns it.
-    pub joint: usize,
+}
+
+impl Coordinate {
+    /// A free rotational coordinate: default 0, range ±100 rad, not locked or clamped.
+    pub fn rotational(name: impl Into<String>) -> Self {
+        Coordinate {
+            name: name.into(),
+            kind: CoordinateKind::Rotational,
+            default_value: 0.0,
+            range: (-100.0, 100.0),
+            locked: false,
+            clamped: false,
+        }
+    }
 }

@@ -70,36 +70,8 @@ impl JointSpec {
     }
 }
 
-impl CoordinateSpec {
-    /// A free rotational coordinate: default 0, range ±100 rad, not locked or clamped.
-    pub fn rotational(name: impl Into<String>) -> Self {
-        CoordinateSpec {
-            name: name.into(),
-            kind: CoordinateKind::Rotational,
-            default_value: 0.0,
-            range: (-100.0, 100.0),
-            locked: false,
-            clamped: false,
-        }
-    }
-}
-
-/// A coordinate as given to the builder.
-#[derive(Clone, Debug)]
-pub struct CoordinateSpec {
-    /// Name.
-    pub name: String,
-    /// Angle or length.
-    pub kind: CoordinateKind,
-    /// Default value.
-    pub default_value: f64,
-    /// Range.
-    pub range: (f64, f64),
-    /// Locked.
-    pub locked: bool,
-    /// Clamped.
-    pub clamped: bool,
-}
+/// A coordinate as given to the builder: the model's [`Coordinate`] itself.
+pub type CoordinateSpec = Coordinate;
 
 /// A path point given by body name; `Conditional`/`Moving` coordinates are given by name too.
 #[derive(Clone, Debug)]
@@ -172,17 +144,7 @@ impl JointSpec {
                 coordinates: j
                     .coordinates
                     .clone()
-                    .map(|c| {
-                        let c = &model.coordinates[c];
-                        CoordinateSpec {
-                            name: c.name.clone(),
-                            kind: c.kind,
-                            default_value: c.default_value,
-                            range: c.range,
-                            locked: c.locked,
-                            clamped: c.clamped,
-                        }
-                    })
+                    .map(|c| model.coordinates[c].clone())
                     .collect(),
                 transform,
             }

@@ -55,14 +55,6 @@ impl MtuParameters {
         l0t_factor: f64,
         l_max: f64,
     ) -> Result<Self, VirtualMuscleError> {
-        let p = Self {
-            name: m.name.clone(),
-            max_isometric_force: m.max_isometric_force,
-            optimal_fiber_length: m.optimal_fiber_length,
-            pennation_angle: m.pennation_angle,
-            tendon_length_at_f0: m.tendon_slack_length * l0t_factor,
-            l_max,
-        };
         if !(l0t_factor.is_finite() && l0t_factor > 0.0) {
             return Err(VirtualMuscleError::InvalidParameter {
                 muscle: m.name.clone(),
@@ -71,6 +63,14 @@ impl MtuParameters {
                 requirement: "must be finite and > 0 (default 1.05)",
             });
         }
+        let p = Self {
+            name: m.name.clone(),
+            max_isometric_force: m.max_isometric_force,
+            optimal_fiber_length: m.optimal_fiber_length,
+            pennation_angle: m.pennation_angle,
+            tendon_length_at_f0: m.tendon_slack_length * l0t_factor,
+            l_max,
+        };
         p.validate(false)?;
         Ok(p)
     }
