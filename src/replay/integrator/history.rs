@@ -313,8 +313,8 @@ pub(crate) fn relay_hook(answer: Option<StepControl>, stopped: &mut bool) -> Ste
 
 /// An adaptive integrator for delay systems: steps limited to `min(delays)/1.02`, restarts at
 /// the breakpoints `t0 + Σ n_i·τ_i` (`Σ n_i ≤ 5`), and every accepted step recorded into the
-/// [`DenseHistory`] the system reads ([`DelayIntegrator`] on DOPRI5, [`DelayRodas4`] on
-/// RODAS4).
+/// [`DenseHistory`] the system reads ([`DelayIntegrator`] on DOPRI5,
+/// [`DelayRodas4`](super::DelayRodas4) on RODAS4).
 pub struct Delayed<const P: u32, W> {
     inner: Adaptive<P, W>,
     set: DelaySet,
