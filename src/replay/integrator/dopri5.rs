@@ -1,91 +1,16 @@
 //! Adaptive Dormand–Prince 5(4) with dense output, events and a per-step hook.
 
+use super::adaptive::{Adaptive, Stages};
+use super::control::StepSizeController;
+use super::dense::{AcceptedStep, Dense};
 use super::tableau::*;
 use super::{
-    IntegratorError, OdeSystem, Stats, StepControlSettings, Tolerance, check_start, eval,
-    first_non_finite, validate_step_control,
+    AdaptiveSettings, IntegratorError, OdeSystem, Stats, check_start, eval, first_non_finite,
 };
 
-/// Settings of [`Dopri5`]. Defaults follow Hairer's `DOPRI5` except the tolerances.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Dopri5Settings {
-    /// Relative tolerance (default `1e-6`). Must be at least `10·ε ≈ 2.2e-15`. The error of
-    /// component `i` is measured against `atol_i + rtol_i·max(|y_i|, |y_new,i|)`.
-    pub rtol: Tolerance,
-    /// Absolute tolerance (default `1e-9`, in the units of each component). Must be ≥ 0.
-    pub atol: Tolerance,
-    /// First trial step, s (default `None`: Hairer's estimate from `f(t0, y0)` and one explicit
-    /// Euler step, §II.4 "Starting step size").
-    pub h_init: Option<f64>,
-    /// Largest step, s (default `None`: `t_end − t0`). Set it to resolve features of `f` that
-    /// the error estimate cannot see, e.g. short pulses in prescribed forces.
-    pub h_max: Option<f64>,
-    /// Maximum number of steps, accepted plus rejected (default 100 000).
-    pub max_steps: usize,
-    /// Safety factor on the optimal step (default 0.9), in (0, 1).
-    pub safety: f64,
-    /// Smallest step-size ratio `h_new/h` (default 0.2), in (0, 1].
-    pub min_factor: f64,
-    /// Largest step-size ratio `h_new/h` (default 10), ≥ 1.
-    pub max_factor: f64,
-    /// Lund stabilisation exponent β of the PI controller (default 0.04; 0 gives the classical
-    /// controller `h·(1/err)^{1/5}`), in [0, 0.2].
-    pub beta: f64,
-}
-
-impl Default for Dopri5Settings {
-    fn default() -> Self {
-        Self {
-            rtol: Tolerance::Scalar(1e-6),
-            atol: Tolerance::Scalar(1e-9),
-            h_init: None,
-            h_max: None,
-            max_steps: 100_000,
-            safety: 0.9,
-            min_factor: 0.2,
-            max_factor: 10.0,
-            beta: 0.04,
-        }
-    }
-}
-
-impl Dopri5Settings {
-    /// Settings with scalar tolerances and the other defaults.
-    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
-        Self {
-            rtol: Tolerance::Scalar(rtol),
-            atol: Tolerance::Scalar(atol),
-            ..Self::default()
-        }
-    }
-
-    /// Checks every field; `n` is the state dimension (for per-component tolerances).
-    pub fn validate(&self, n: usize) -> Result<(), IntegratorError> {
-        validate_step_control(
-            &StepControlSettings {
-                rtol: &self.rtol,
-                atol: &self.atol,
-                h_init: self.h_init,
-                h_max: self.h_max,
-                max_steps: self.max_steps,
-                safety: self.safety,
-                min_factor: self.min_factor,
-                max_factor: self.max_factor,
-                h_init_requirement: "must be finite and > 0, or None for Hairer's estimate",
-                max_factor_requirement: "must be finite and ≥ 1; Hairer uses 10",
-            },
-            n,
-        )?;
-        if !(self.beta >= 0.0 && self.beta <= 0.2) {
-            return Err(IntegratorError::InvalidSetting {
-                field: "beta",
-                value: self.beta,
-                requirement: "must lie in [0, 0.2]; Hairer uses 0.04",
-            });
-        }
-        Ok(())
-    }
-}
+/// Settings of [`Dopri5`]: the [`AdaptiveSettings`] of an error estimate of order 5, with
+/// defaults from Hairer's `DOPRI5` (`max_factor` 10, β = 0.04) except the tolerances.
+pub type Dopri5Settings = AdaptiveSettings<5>;
 
 /// Which sign changes of an event function count.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -199,70 +124,25 @@ pub enum StepControl {
     Stop,
 }
 
-/// Hairer's 4th-order continuous extension over the last accepted step `[t_prev, t_prev + h]`.
-#[derive(Clone, Copy)]
-pub struct DenseStep<'a> {
-    t_prev: f64,
-    h: f64,
-    rcont: &'a [Vec<f64>; 5],
-}
+/// Hairer's 4th-order continuous extension over the last accepted step `[t_prev, t_prev + h]`:
+/// `y(t_prev + s·h) = r1 + s·(r2 + (1−s)·(r3 + s·(r4 + (1−s)·r5)))`.
+pub type DenseStep<'a> = Dense<'a, 5>;
 
-impl DenseStep<'_> {
-    /// Start of the step, s.
-    pub fn t_prev(&self) -> f64 {
-        self.t_prev
-    }
-    /// Length of the step, s.
-    pub fn h(&self) -> f64 {
-        self.h
-    }
-    /// Writes `y(t)` into `out` (length n). Valid for `t` in the step; outside it this
-    /// extrapolates a polynomial and is not accurate.
-    pub fn eval(&self, t: f64, out: &mut [f64]) {
-        let s = (t - self.t_prev) / self.h;
-        let s1 = 1.0 - s;
-        let [r1, r2, r3, r4, r5] = self.rcont;
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])));
-        }
-    }
-    /// The continuous-extension coefficients `r1…r5` (each of length n): `y(t_prev + s·h) =
-    /// r1 + s·(r2 + (1−s)·(r3 + s·(r4 + (1−s)·r5)))`, for keeping past steps (delay history).
-    pub fn coefficients(&self) -> &[Vec<f64>; 5] {
-        self.rcont
-    }
-    /// Component `i` of `y(t)`.
-    pub fn eval_component(&self, t: f64, i: usize) -> f64 {
-        let s = (t - self.t_prev) / self.h;
-        let s1 = 1.0 - s;
-        let [r1, r2, r3, r4, r5] = self.rcont;
-        r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])))
-    }
-}
-
-/// What the hook sees after each accepted step (after event truncation).
-pub struct StepView<'a> {
-    /// Start of the step, s.
-    pub t_prev: f64,
-    /// End of the step, s.
-    pub t: f64,
-    /// State at `t`.
-    pub y: &'a [f64],
-    /// Dense output over `[t_prev, t]`.
-    pub dense: DenseStep<'a>,
-    /// Counters so far.
-    pub stats: Stats,
-}
+/// What the hook of [`Dopri5::integrate`] sees after each accepted step (after event
+/// truncation).
+pub type StepView<'a> = AcceptedStep<'a, 5>;
 
 /// A per-step callback: called after every accepted step; return [`StepControl::Stop`] to end.
 pub type StepHook<'a> = dyn FnMut(&StepView<'_>) -> StepControl + 'a;
 
-/// Adaptive Dormand–Prince 5(4) integrator with its preallocated workspace (seven stage
-/// vectors, error and dense-output buffers, all of the state dimension). Build once per state
-/// dimension; [`Dopri5::integrate`] does not allocate except to record located events.
-pub struct Dopri5 {
-    settings: Dopri5Settings,
-    n: usize,
+/// Adaptive Dormand–Prince 5(4) integrator with its preallocated [`Dopri5Stages`]. Build once
+/// per state dimension ([`Adaptive::new`]); [`Dopri5::integrate`] does not allocate except to
+/// record located events.
+pub type Dopri5 = Adaptive<5, Dopri5Stages>;
+
+/// The buffers of [`Dopri5`]: seven stage vectors, error and dense-output buffers, all of the
+/// state dimension.
+pub struct Dopri5Stages {
     k: [Vec<f64>; 7],
     y1: Vec<f64>,
     ystage: Vec<f64>,
@@ -271,41 +151,21 @@ pub struct Dopri5 {
     scratch: Vec<f64>,
 }
 
-impl Dopri5 {
-    /// An integrator for states of dimension `n`, after validating `settings`.
-    pub fn new(n: usize, settings: Dopri5Settings) -> Result<Self, IntegratorError> {
-        settings.validate(n)?;
+impl Stages for Dopri5Stages {
+    fn new(n: usize) -> Self {
         let v = || vec![0.0; n];
-        Ok(Self {
-            settings,
-            n,
+        Self {
             k: std::array::from_fn(|_| v()),
             y1: v(),
             ystage: v(),
             err: v(),
             rcont: std::array::from_fn(|_| v()),
             scratch: v(),
-        })
+        }
     }
+}
 
-    /// The settings in use.
-    pub fn settings(&self) -> &Dopri5Settings {
-        &self.settings
-    }
-
-    /// Sets the first trial step of the next integrations ([`Dopri5Settings::h_init`]; `None`:
-    /// the default), e.g. the last step of the previous one when an integration is restarted
-    /// at a known discontinuity. Refused (settings unchanged) unless finite and > 0.
-    pub fn set_h_init(&mut self, h_init: Option<f64>) -> Result<(), IntegratorError> {
-        self.settings.h_init = super::checked_h_init(h_init)?;
-        Ok(())
-    }
-
-    /// State dimension.
-    pub fn dimension(&self) -> usize {
-        self.n
-    }
-
+impl Dopri5 {
     /// Integrates `y' = f(t, y)` from `(t0, y)` to `t_end` without events or hook; `y` holds the
     /// final state on success.
     pub fn solve<S: OdeSystem + ?Sized>(
@@ -335,17 +195,11 @@ impl Dopri5 {
     ) -> Result<Outcome, IntegratorError> {
         let n = self.n;
         check_start(y, n, t0, t_end)?;
-        let s = &self.settings;
-        let (safety, beta) = (s.safety, s.beta);
-        let expo1 = 0.2 - beta * 0.75;
-        let facc1 = 1.0 / s.min_factor;
-        let facc2 = 1.0 / s.max_factor;
-        let h_max = s.h_max.unwrap_or(f64::INFINITY).min(t_end - t0);
-        let max_steps = s.max_steps;
+        let mut control = StepSizeController::new(&self.settings, t0, t_end);
         let mut stats = Stats::default();
         let mut outcome_events = Vec::new();
 
-        let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
+        let [k1, k2, k3, k4, k5, k6, k7] = &mut self.work.k;
         eval(system, t0, y, k1, &mut stats)?;
         if let Some((component, value)) = first_non_finite(k1) {
             return Err(IntegratorError::NonFinite {
@@ -366,7 +220,7 @@ impl Dopri5 {
             }
             e.last = g;
         }
-        let mut h = match self.settings.h_init {
+        control.start(match self.settings.h_init {
             Some(h) => h,
             None => initial_step(
                 system,
@@ -374,45 +228,18 @@ impl Dopri5 {
                 t0,
                 y,
                 k1,
-                h_max,
-                (&mut self.y1, &mut self.ystage),
+                control.h_max(),
+                (&mut self.work.y1, &mut self.work.ystage),
                 &mut stats,
             )?,
-        }
-        .min(h_max);
+        });
 
         let mut t = t0;
-        let mut facold = 1e-4_f64;
-        let mut reject = false;
-        let mut last_non_finite = None;
-        let rtol = &self.settings.rtol;
-        let atol = &self.settings.atol;
         loop {
-            if stats.steps() >= max_steps {
-                return Err(IntegratorError::MaxSteps {
-                    t,
-                    t_end,
-                    max_steps,
-                });
-            }
-            if 0.1 * h.abs() <= t.abs() * f64::EPSILON || h < f64::MIN_POSITIVE {
-                if let Some((component, value)) = last_non_finite {
-                    return Err(IntegratorError::NonFinite {
-                        what: "trial step",
-                        t,
-                        component,
-                        value,
-                    });
-                }
-                return Err(IntegratorError::StepSizeUnderflow { t, h });
-            }
-            let mut last = false;
-            if t + 1.01 * h >= t_end {
-                h = t_end - t;
-                last = true;
-            }
+            let trial = control.next_trial(t, &stats)?;
+            let (h, t_new, last) = (trial.h, trial.t_new, trial.last);
             // Stages.
-            let ys = &mut self.ystage;
+            let ys = &mut self.work.ystage;
             for i in 0..n {
                 ys[i] = y[i] + h * A21 * k1[i];
             }
@@ -433,46 +260,30 @@ impl Dopri5 {
                 ys[i] = y[i]
                     + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
             }
-            let t_new = if last { t_end } else { t + h };
             eval(system, t_new, ys, k6, &mut stats)?;
-            let y1 = &mut self.y1;
+            let y1 = &mut self.work.y1;
             for i in 0..n {
                 y1[i] = y[i]
                     + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
             }
             eval(system, t_new, y1, k7, &mut stats)?;
-            // Error estimate (Hairer's norm: RMS over components of err_i / sk_i).
-            let mut err = 0.0;
+            // Error estimate (Hairer's norm).
             for i in 0..n {
-                let e = h
+                self.work.err[i] = h
                     * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-                self.err[i] = e;
-                let sk = atol.get(i) + rtol.get(i) * y[i].abs().max(y1[i].abs());
-                let r = e / sk;
-                err += r * r;
             }
-            err = (err / n.max(1) as f64).sqrt();
+            let err = self.settings.error_norm(y, y1, &self.work.err);
             let finite = first_non_finite(y1)
                 .or_else(|| first_non_finite(k7))
-                .or_else(|| first_non_finite(&self.err));
+                .or_else(|| first_non_finite(&self.work.err));
             if finite.is_some() || !err.is_finite() {
                 // A trial that left the domain of f: shrink hard and retry.
-                last_non_finite = finite.or(Some((0, err)));
-                stats.rejected += 1;
-                reject = true;
-                h *= self.settings.min_factor;
+                control.retry_smaller(finite.or(Some((0, err))), &mut stats);
                 continue;
             }
-            last_non_finite = None;
-            let fac11 = if err > 0.0 { err.powf(expo1) } else { 0.0 };
-            if err <= 1.0 {
-                // Accepted.
-                let fac = (fac11 / facold.powf(beta) / safety).clamp(facc2, facc1);
-                let mut h_new = h / fac;
-                facold = err.max(1e-4);
-                stats.accepted += 1;
+            if control.judge(err, &mut stats) {
                 // Dense output coefficients on [t, t_new].
-                let [r1, r2, r3, r4, r5] = &mut self.rcont;
+                let [r1, r2, r3, r4, r5] = &mut self.work.rcont;
                 for i in 0..n {
                     let ydiff = y1[i] - y[i];
                     let bspl = h * k1[i] - ydiff;
@@ -492,11 +303,7 @@ impl Dopri5 {
                 y.copy_from_slice(y1);
                 let t_prev = t;
                 t = t_new;
-                let dense = DenseStep {
-                    t_prev,
-                    h,
-                    rcont: &self.rcont,
-                };
+                let dense = DenseStep::new(t_prev, h, &self.work.rcont);
                 // Events.
                 let mut stop = None;
                 if !events.is_empty() {
@@ -522,17 +329,17 @@ impl Dopri5 {
                                 &dense,
                                 (t_prev, g_old),
                                 (t, g_new),
-                                &mut self.scratch,
+                                &mut self.work.scratch,
                             );
                             if e.terminal && te < t_stop {
                                 t_stop = te;
                                 stop = Some(index);
                             }
-                            dense.eval(te, &mut self.scratch);
+                            dense.eval(te, &mut self.work.scratch);
                             outcome_events.push(EventHit {
                                 index,
                                 t: te,
-                                y: self.scratch.clone(),
+                                y: self.work.scratch.clone(),
                             });
                         }
                         e.last = g_new;
@@ -586,17 +393,6 @@ impl Dopri5 {
                         stats,
                     });
                 }
-                h_new = h_new.min(h_max);
-                if reject {
-                    h_new = h_new.min(h);
-                }
-                reject = false;
-                h = h_new;
-            } else {
-                // Rejected: no growth, at most the minimum factor shrink.
-                h /= facc1.min(fac11 / safety);
-                reject = true;
-                stats.rejected += 1;
             }
         }
     }

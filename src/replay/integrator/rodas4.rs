@@ -15,9 +15,12 @@
 //! allocated once, so a step does not allocate. This suits the small systems of one muscle
 //! (a few states); large systems want a sparse or analytic Jacobian.
 
+use super::adaptive::{Adaptive, Stages};
+use super::control::StepSizeController;
+use super::dense::{AcceptedStep, Dense};
 use super::{
-    IntegratorError, OdeSystem, Stats, StepControl, StepControlSettings, Tolerance, check_start,
-    eval, first_non_finite, validate_step_control,
+    AdaptiveSettings, IntegratorError, OdeSystem, Stats, StepControl, check_start, eval,
+    first_non_finite,
 };
 
 mod coef {
@@ -67,73 +70,10 @@ mod coef {
 }
 use coef::*;
 
-/// Settings of [`Rodas4`].
-#[derive(Clone, Debug, PartialEq)]
-pub struct Rodas4Settings {
-    /// Relative tolerance (default `1e-6`), ≥ `10·ε`.
-    pub rtol: Tolerance,
-    /// Absolute tolerance (default `1e-9`, in each component's units), ≥ 0.
-    pub atol: Tolerance,
-    /// First trial step, s (default `None`: `1e-4·(t_end − t0)`, bounded by `h_max`; the
-    /// controller grows it by up to `max_factor` per step).
-    pub h_init: Option<f64>,
-    /// Largest step, s (default `None`: `t_end − t0`).
-    pub h_max: Option<f64>,
-    /// Maximum number of steps, accepted plus rejected (default 100 000).
-    pub max_steps: usize,
-    /// Safety factor (default 0.9), in (0, 1).
-    pub safety: f64,
-    /// Smallest step ratio `h_new/h` (default 0.2, Hairer's `1/FAC1`), in (0, 1].
-    pub min_factor: f64,
-    /// Largest step ratio `h_new/h` (default 6, Hairer's `1/FAC2`), ≥ 1.
-    pub max_factor: f64,
-}
-
-impl Default for Rodas4Settings {
-    fn default() -> Self {
-        Self {
-            rtol: Tolerance::Scalar(1e-6),
-            atol: Tolerance::Scalar(1e-9),
-            h_init: None,
-            h_max: None,
-            max_steps: 100_000,
-            safety: 0.9,
-            min_factor: 0.2,
-            max_factor: 6.0,
-        }
-    }
-}
-
-impl Rodas4Settings {
-    /// Settings with scalar tolerances and the other defaults.
-    pub fn with_tolerances(rtol: f64, atol: f64) -> Self {
-        Self {
-            rtol: Tolerance::Scalar(rtol),
-            atol: Tolerance::Scalar(atol),
-            ..Self::default()
-        }
-    }
-
-    /// Checks every field; `n` is the state dimension (for per-component tolerances).
-    pub fn validate(&self, n: usize) -> Result<(), IntegratorError> {
-        validate_step_control(
-            &StepControlSettings {
-                rtol: &self.rtol,
-                atol: &self.atol,
-                h_init: self.h_init,
-                h_max: self.h_max,
-                max_steps: self.max_steps,
-                safety: self.safety,
-                min_factor: self.min_factor,
-                max_factor: self.max_factor,
-                h_init_requirement: "must be finite and > 0, or None",
-                max_factor_requirement: "must be finite and ≥ 1; Hairer uses 6",
-            },
-            n,
-        )?;
-        Ok(())
-    }
-}
+/// Settings of [`Rodas4`]: the [`AdaptiveSettings`] of an error estimate of order 4 (the
+/// embedded 3rd-order solution), with defaults from Hairer's `RODAS` (`max_factor` 6, the
+/// classical controller β = 0) except the tolerances.
+pub type Rodas4Settings = AdaptiveSettings<4>;
 
 /// Work counters of a Rosenbrock integration.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -147,57 +87,12 @@ pub struct RosenbrockStats {
     pub decompositions: usize,
 }
 
-/// The dense output over the last accepted step `[t_prev, t_prev + h]` (3rd order).
-#[derive(Clone, Copy)]
-pub struct RodasDense<'a> {
-    t_prev: f64,
-    h: f64,
-    cont: &'a [Vec<f64>; 4],
-}
-
-impl RodasDense<'_> {
-    /// Start of the step, s.
-    pub fn t_prev(&self) -> f64 {
-        self.t_prev
-    }
-    /// Length of the step, s.
-    pub fn h(&self) -> f64 {
-        self.h
-    }
-    /// Writes `y(t)` into `out` (length n). Valid inside the step; outside it extrapolates.
-    pub fn eval(&self, t: f64, out: &mut [f64]) {
-        let s = (t - self.t_prev) / self.h;
-        let s1 = 1.0 - s;
-        let [y0, dy, r2, r3] = self.cont;
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = y0[i] + s * (dy[i] + s1 * (r2[i] + s * r3[i]));
-        }
-    }
-    /// The coefficients `[y0, y1 − y0, r2, r3]` of `y(t_prev + s·h) = y0 + s·(y1 − y0 +
-    /// (1 − s)·(r2 + s·r3))`, each of length n (for [`super::DenseHistory::record_raw`]).
-    pub fn coefficients(&self) -> [&[f64]; 4] {
-        let [y0, dy, r2, r3] = self.cont;
-        [y0, dy, r2, r3]
-    }
-    /// Component `i` of `y(t)`.
-    pub fn eval_component(&self, t: f64, i: usize) -> f64 {
-        let s = (t - self.t_prev) / self.h;
-        let [y0, dy, r2, r3] = self.cont;
-        y0[i] + s * (dy[i] + (1.0 - s) * (r2[i] + s * r3[i]))
-    }
-}
+/// The dense output over the last accepted step `[t_prev, t_prev + h]` (3rd order): `y(t_prev +
+/// s·h) = y0 + s·(y1 − y0 + (1 − s)·(r2 + s·r3))`, coefficients `[y0, y1 − y0, r2, r3]`.
+pub type RodasDense<'a> = Dense<'a, 4>;
 
 /// What the step hook of [`Rodas4::integrate`] sees after each accepted step.
-pub struct RodasStepView<'a> {
-    /// Start of the step, s.
-    pub t_prev: f64,
-    /// End of the step, s.
-    pub t: f64,
-    /// State at `t`.
-    pub y: &'a [f64],
-    /// Dense output over `[t_prev, t]`.
-    pub dense: RodasDense<'a>,
-}
+pub type RodasStepView<'a> = AcceptedStep<'a, 4>;
 
 /// The step hook of [`Rodas4::integrate`].
 pub type RodasHook<'a> = dyn FnMut(&RodasStepView<'_>) -> StepControl + 'a;
@@ -213,11 +108,12 @@ pub struct RodasOutcome {
     pub stats: RosenbrockStats,
 }
 
-/// RODAS4 with its preallocated workspace (stage vectors, Jacobian and LU of dimension `n`).
-/// Build once per state dimension; [`Rodas4::integrate`] does not allocate.
-pub struct Rodas4 {
-    settings: Rodas4Settings,
-    n: usize,
+/// RODAS4 with its preallocated [`Rodas4Stages`]. Build once per state dimension
+/// ([`Adaptive::new`]); [`Rodas4::integrate`] does not allocate.
+pub type Rodas4 = Adaptive<4, Rodas4Stages>;
+
+/// The buffers of [`Rodas4`]: stage vectors, Jacobian and LU of dimension `n`.
+pub struct Rodas4Stages {
     k: [Vec<f64>; 6],
     f0: Vec<f64>,
     ft: Vec<f64>,
@@ -230,14 +126,10 @@ pub struct Rodas4 {
     cont: [Vec<f64>; 4],
 }
 
-impl Rodas4 {
-    /// An integrator for states of dimension `n`, after validating `settings`.
-    pub fn new(n: usize, settings: Rodas4Settings) -> Result<Self, IntegratorError> {
-        settings.validate(n)?;
+impl Stages for Rodas4Stages {
+    fn new(n: usize) -> Self {
         let v = || vec![0.0; n];
-        Ok(Self {
-            settings,
-            n,
+        Self {
             k: std::array::from_fn(|_| v()),
             f0: v(),
             ft: v(),
@@ -248,27 +140,11 @@ impl Rodas4 {
             lu: vec![0.0; n * n],
             piv: vec![0; n],
             cont: std::array::from_fn(|_| v()),
-        })
+        }
     }
+}
 
-    /// The settings in use.
-    pub fn settings(&self) -> &Rodas4Settings {
-        &self.settings
-    }
-
-    /// Sets the first trial step of the next integrations ([`Rodas4Settings::h_init`]; `None`:
-    /// the default), e.g. the last step of the previous one when an integration is restarted
-    /// at a known discontinuity. Refused (settings unchanged) unless finite and > 0.
-    pub fn set_h_init(&mut self, h_init: Option<f64>) -> Result<(), IntegratorError> {
-        self.settings.h_init = super::checked_h_init(h_init)?;
-        Ok(())
-    }
-
-    /// State dimension.
-    pub fn dimension(&self) -> usize {
-        self.n
-    }
-
+impl Rodas4 {
     /// Integrates `y' = f(t, y)` from `(t0, y)` to `t_end`, calling `hook` after every
     /// accepted step (with the dense output over it). `y` holds the final state on success.
     ///
@@ -285,71 +161,38 @@ impl Rodas4 {
     ) -> Result<RodasOutcome, IntegratorError> {
         let n = self.n;
         check_start(y, n, t0, t_end)?;
-        let h_max = self.settings.h_max.unwrap_or(f64::INFINITY).min(t_end - t0);
-        let mut h = self
-            .settings
-            .h_init
-            .unwrap_or(1e-4 * (t_end - t0))
-            .min(h_max);
+        let mut control = StepSizeController::new(&self.settings, t0, t_end);
+        control.start(self.settings.h_init.unwrap_or(1e-4 * (t_end - t0)));
         let mut stats = RosenbrockStats::default();
         let mut t = t0;
-        let mut reject = false;
         loop {
-            if stats.steps.steps() >= self.settings.max_steps {
-                return Err(IntegratorError::MaxSteps {
-                    t,
-                    t_end,
-                    max_steps: self.settings.max_steps,
-                });
-            }
-            if 0.1 * h.abs() <= t.abs() * f64::EPSILON || h < f64::MIN_POSITIVE {
-                return Err(IntegratorError::StepSizeUnderflow { t, h });
-            }
-            let mut last = false;
-            if t + 1.01 * h >= t_end {
-                h = t_end - t;
-                last = true;
-            }
-            let t_new = if last { t_end } else { t + h };
-            let err = self.attempt(system, t, y, h, &mut stats)?;
-            let Some(err) = err else {
+            let trial = control.next_trial(t, &stats.steps)?;
+            let (h, t_new, last) = (trial.h, trial.t_new, trial.last);
+            let Some(err) = self.attempt(system, t, y, h, &mut stats)? else {
                 // Singular matrix or non-finite trial: shrink hard.
-                stats.steps.rejected += 1;
-                reject = true;
-                h *= self.settings.min_factor;
+                control.retry_smaller(None, &mut stats.steps);
                 continue;
             };
-            let s = &self.settings;
-            let fac = (err.powf(0.25) / s.safety).clamp(1.0 / s.max_factor, 1.0 / s.min_factor);
-            let mut h_new = h / fac;
-            if err <= 1.0 {
-                stats.steps.accepted += 1;
+            if control.judge(err, &mut stats.steps) {
                 // Dense output on [t, t_new] (y0 and the increment; r2, r3 were written by
                 // `attempt`).
                 {
-                    let [c0, c1, _, _] = &mut self.cont;
+                    let [c0, c1, _, _] = &mut self.work.cont;
                     for i in 0..n {
                         c0[i] = y[i];
-                        c1[i] = self.ynew[i] - y[i];
+                        c1[i] = self.work.ynew[i] - y[i];
                     }
                 }
-                y.copy_from_slice(&self.ynew);
+                y.copy_from_slice(&self.work.ynew);
                 let t_prev = t;
                 t = t_new;
-                if reject {
-                    h_new = h_new.min(h);
-                }
-                reject = false;
                 if let Some(hook) = hook.as_deref_mut() {
                     let view = RodasStepView {
                         t_prev,
                         t,
                         y,
-                        dense: RodasDense {
-                            t_prev,
-                            h,
-                            cont: &self.cont,
-                        },
+                        dense: RodasDense::new(t_prev, h, &self.work.cont),
+                        stats: stats.steps,
                     };
                     if hook(&view) == StepControl::Stop {
                         return Ok(RodasOutcome {
@@ -366,17 +209,12 @@ impl Rodas4 {
                         stats,
                     });
                 }
-                h = h_new.min(h_max);
-            } else {
-                stats.steps.rejected += 1;
-                reject = true;
-                h = h_new;
             }
         }
     }
 
     /// One trial step of length `h` from `(t, y)`: writes the 4th-order solution into
-    /// `self.ynew` and the dense-output coefficients `r2, r3`, and returns the scaled RMS error
+    /// `self.work.ynew` and the dense-output coefficients `r2, r3`, and returns the scaled RMS error
     /// (`None` when the matrix is singular or the trial is not finite).
     fn attempt<S: OdeSystem + ?Sized>(
         &mut self,
@@ -388,28 +226,34 @@ impl Rodas4 {
     ) -> Result<Option<f64>, IntegratorError> {
         let n = self.n;
         // f, ∂f/∂t and J by forward differences.
-        eval(system, t, y, &mut self.f0, &mut stats.steps)?;
-        if first_non_finite(&self.f0).is_some() {
+        eval(system, t, y, &mut self.work.f0, &mut stats.steps)?;
+        if first_non_finite(&self.work.f0).is_some() {
             return Err(IntegratorError::NonFinite {
                 what: "derivative",
                 t,
-                component: first_non_finite(&self.f0).map_or(0, |c| c.0),
-                value: first_non_finite(&self.f0).map_or(f64::NAN, |c| c.1),
+                component: first_non_finite(&self.work.f0).map_or(0, |c| c.0),
+                value: first_non_finite(&self.work.f0).map_or(f64::NAN, |c| c.1),
             });
         }
         let dt = (f64::EPSILON * t.abs().max(1e-5)).sqrt();
-        eval(system, t + dt, y, &mut self.ft, &mut stats.steps)?;
+        eval(system, t + dt, y, &mut self.work.ft, &mut stats.steps)?;
         for i in 0..n {
-            self.ft[i] = (self.ft[i] - self.f0[i]) / dt;
+            self.work.ft[i] = (self.work.ft[i] - self.work.f0[i]) / dt;
         }
-        self.ystage.copy_from_slice(y);
+        self.work.ystage.copy_from_slice(y);
         for j in 0..n {
             let delta = (f64::EPSILON * y[j].abs().max(1e-5)).sqrt();
-            self.ystage[j] = y[j] + delta;
-            eval(system, t, &self.ystage, &mut self.rhs, &mut stats.steps)?;
-            self.ystage[j] = y[j];
+            self.work.ystage[j] = y[j] + delta;
+            eval(
+                system,
+                t,
+                &self.work.ystage,
+                &mut self.work.rhs,
+                &mut stats.steps,
+            )?;
+            self.work.ystage[j] = y[j];
             for i in 0..n {
-                self.jac[i * n + j] = (self.rhs[i] - self.f0[i]) / delta;
+                self.work.jac[i * n + j] = (self.work.rhs[i] - self.work.f0[i]) / delta;
             }
         }
         stats.jacobians += 1;
@@ -417,25 +261,25 @@ impl Rodas4 {
         let fac = 1.0 / (h * GAMMA);
         for i in 0..n {
             for j in 0..n {
-                self.lu[i * n + j] = -self.jac[i * n + j];
+                self.work.lu[i * n + j] = -self.work.jac[i * n + j];
             }
-            self.lu[i * n + i] += fac;
+            self.work.lu[i * n + i] += fac;
         }
         stats.decompositions += 1;
-        if !lu_factor(&mut self.lu, &mut self.piv, n) {
+        if !lu_factor(&mut self.work.lu, &mut self.work.piv, n) {
             return Ok(None);
         }
-        let [k1, k2, k3, k4, k5, k6] = &mut self.k;
+        let [k1, k2, k3, k4, k5, k6] = &mut self.work.k;
         let (lu, piv, ys, rhs, ft) = (
-            &self.lu,
-            &self.piv,
-            &mut self.ystage,
-            &mut self.rhs,
-            &self.ft,
+            &self.work.lu,
+            &self.work.piv,
+            &mut self.work.ystage,
+            &mut self.work.rhs,
+            &self.work.ft,
         );
         // Stage 1.
         for i in 0..n {
-            k1[i] = self.f0[i] + h * D1 * ft[i];
+            k1[i] = self.work.f0[i] + h * D1 * ft[i];
         }
         lu_solve(lu, piv, n, k1);
         // Stage 2.
@@ -487,21 +331,14 @@ impl Rodas4 {
                 rhs[i] + (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i] + C65 * k5[i]) / h;
         }
         lu_solve(lu, piv, n, k6);
-        let rtol = &self.settings.rtol;
-        let atol = &self.settings.atol;
-        let mut err = 0.0;
         for i in 0..n {
-            let y1 = ys[i] + k6[i];
-            self.ynew[i] = y1;
-            let sk = atol.get(i) + rtol.get(i) * y[i].abs().max(y1.abs());
-            let r = k6[i] / sk;
-            err += r * r;
+            self.work.ynew[i] = ys[i] + k6[i];
         }
-        let err = (err / n.max(1) as f64).sqrt();
-        if !err.is_finite() || first_non_finite(&self.ynew).is_some() {
+        let err = self.settings.error_norm(y, &self.work.ynew, k6);
+        if !err.is_finite() || first_non_finite(&self.work.ynew).is_some() {
             return Ok(None);
         }
-        let [_, _, r2, r3] = &mut self.cont;
+        let [_, _, r2, r3] = &mut self.work.cont;
         for i in 0..n {
             r2[i] = D21 * k1[i] + D22 * k2[i] + D23 * k3[i] + D24 * k4[i] + D25 * k5[i];
             r3[i] = D31 * k1[i] + D32 * k2[i] + D33 * k3[i] + D34 * k4[i] + D35 * k5[i];
