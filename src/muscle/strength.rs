@@ -428,7 +428,8 @@ mod tests {
             passive: Some(PassiveElastic::seed(1.2)),
         };
         let fl0 = VirtualMuscleCurves::default().force_length(0.0);
-        assert!((fl0 - 0.318).abs() < 1e-3, "FL(0) = {fl0}");
+        let expected = (-(1.0f64 / 0.93).powf(1.87)).exp();
+        assert!((fl0 - expected).abs() < 1e-12 && fl0 > 0.3, "FL(0) = {fl0}");
         for length in [0.3, 0.29, 0.0] {
             let s = strength(&m, &p, length, 0.0);
             assert_eq!((s.strength, s.passive), (0.0, 0.0), "at {length} m");
