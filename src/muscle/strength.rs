@@ -384,14 +384,19 @@ mod tests {
         assert!((c.force_velocity(1e9) - 1.55).abs() < 1e-6);
     }
 
-    #[test]
-    fn rigid_tendon_strength_at_optimum() {
-        let p = MuscleParameters {
+    /// F0 1000 N, Lo 0.1 m, a 0.3 m rigid tendon, pennation `alpha`.
+    fn muscle(alpha: f64) -> MuscleParameters {
+        MuscleParameters {
             max_isometric_force: 1000.0,
             optimal_fiber_length: 0.1,
             tendon_length: 0.3,
-            pennation_angle: 0.3,
-        };
+            pennation_angle: alpha,
+        }
+    }
+
+    #[test]
+    fn rigid_tendon_strength_at_optimum() {
+        let p = muscle(0.3);
         let m = StrengthModel::RigidTendon {
             curves: Curves::default(),
             passive: None,
@@ -417,12 +422,7 @@ mod tests {
     /// still reads a third of F0: the curve's, not the slack rule's, doing).
     #[test]
     fn a_path_no_longer_than_its_tendon_is_slack() {
-        let p = MuscleParameters {
-            max_isometric_force: 1000.0,
-            optimal_fiber_length: 0.1,
-            tendon_length: 0.3,
-            pennation_angle: 0.0,
-        };
+        let p = muscle(0.0);
         let m = StrengthModel::RigidTendon {
             curves: Curves::default(),
             passive: Some(PassiveElastic::seed(1.2)),
