@@ -9,7 +9,7 @@
 //! couples all unknowns through its single β and [`Criterion::MinMax`](super::Criterion::MinMax)
 //! is non-unique, so those are always solved whole.
 
-use super::problem::RecruitProblem;
+use super::problem::{Frame, RecruitProblem};
 
 /// One independent subsystem.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -27,6 +27,62 @@ impl Block {
         for (k, &j) in self.unknowns.iter().enumerate() {
             full[j] = local[k];
         }
+    }
+}
+
+/// One block's data of one frame in activity units: `G = C N` (`m × n`, column-major), `τ` and
+/// the activity bounds; filled by [`BlockData::load`] into reused buffers (the per-frame
+/// shortcuts of every criterion start from it).
+#[derive(Debug, Default, Clone)]
+pub(crate) struct BlockData {
+    /// Coordinates (rows) of the block.
+    pub m: usize,
+    /// Unknowns (columns) of the block.
+    pub n: usize,
+    /// `G` column-major: column k is `g[k m .. (k + 1) m]`.
+    pub g: Vec<f64>,
+    /// Right-hand side τ.
+    pub tau: Vec<f64>,
+    /// Lower bounds of the activities.
+    pub lo: Vec<f64>,
+    /// Upper bounds of the activities (`+∞` without the upper bound).
+    pub hi: Vec<f64>,
+}
+
+impl BlockData {
+    /// Column `g_k`.
+    #[inline]
+    pub fn col(&self, k: usize) -> &[f64] {
+        &self.g[k * self.m..(k + 1) * self.m]
+    }
+
+    /// Loads `block` of `frame` (upper bounds enforced when `ub`), reusing the buffers.
+    pub fn load(&mut self, problem: &RecruitProblem, block: &Block, frame: &Frame, ub: bool) {
+        let unknowns = problem.unknowns();
+        self.m = block.coordinates.len();
+        self.n = block.unknowns.len();
+        self.g.clear();
+        self.lo.clear();
+        self.hi.clear();
+        for &j in &block.unknowns {
+            let u = &unknowns[j];
+            self.g.extend(
+                block
+                    .coordinates
+                    .iter()
+                    .map(|&c| frame.c[(c, j)] * u.strength),
+            );
+            self.lo.push(u.lower);
+            self.hi.push(if ub { u.upper } else { f64::INFINITY });
+        }
+        self.tau.clear();
+        self.tau
+            .extend(block.coordinates.iter().map(|&c| frame.tau[c]));
+    }
+
+    /// `max |τ_e|`.
+    pub fn tau_max(&self) -> f64 {
+        self.tau.iter().fold(0.0_f64, |a, v| a.max(v.abs()))
     }
 }
 

@@ -7,20 +7,18 @@
 //! for `i ∈ F`. Standard form: one slack `s_r ≥ 0` per min/max row (`±a_i − β + s_r = 0`) and
 //! one artificial per equilibrium row (phase 1). After each optimum an activity is *determined*
 //! (equal in every optimal solution) when one of its tight rows has a multiplier above
-//! [`DETERMINED`]: a min/max row (`|a_i| = β`), a bound row (`a_i` at `lo_i` or `hi_i`), or, when
+//! `DETERMINED` (`minmax_certificate.rs`): a min/max row (`|a_i| = β`), a bound row (`a_i` at `lo_i` or `hi_i`), or, when
 //! β is held at 0 by its own bound, every free activity. Fixing it means clamping its bounds to
 //! its value and freeing its slacks; the current basis stays primal feasible, so the next level
 //! continues from it (one tableau for the whole sequence, no re-solve from scratch).
 //!
-//! Certificate of a level, recomputed from `G`, `τ` and the bounds (not from the tableau):
-//! multipliers `λ` (equilibrium) and `z_r` (min/max rows) are read off the reduced costs; then
-//! primal feasibility (equilibrium residual, bounds, `|a_i| ≤ β`), dual feasibility (`z ≥ 0`,
-//! `Σ z = 1` unless β = 0, bound multipliers `u_i = −g_iᵀλ + Σ ±z_r` with the sign the active bound
-//! allows and zero for activities strictly inside their bounds) and complementarity
-//! (`z_r > 0` only on tight rows) are checked to tolerances relative to the data. The
-//! determined set is taken from the recomputed multipliers. Any failed check, a pivot limit or
-//! an infeasible phase 1 returns [`LexOutcome::Failed`] / [`LexOutcome::Infeasible`] and the
-//! caller uses Clarabel's LP sequence, the solver of record.
+//! Certificate of a level, recomputed from `G`, `τ` and the bounds (not from the tableau): the
+//! multipliers `λ` (equilibrium) and `z_r` (min/max rows) are read off the reduced costs and
+//! checked by `minmax_certificate::certify_level`, which also takes the determined set from
+//! them. Any failed check, a pivot limit or an infeasible phase 1 returns
+//! [`LexOutcome::Failed`] / [`LexOutcome::Infeasible`]. This tableau is the fallback of the
+//! revised simplex (`minmax_revised.rs`, which runs first); after it, the caller uses
+//! Clarabel's LP sequence, the solver of record.
 //!
 //! Simplex details: Dantzig pricing, Harris two-pass ratio test (largest pivot among near-ties),
 //! bound flips, Bland's rule after a run of degenerate pivots. All buffers live in [`SimplexScratch`]
@@ -29,13 +27,9 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the tableau layout
 
 use super::blocks::Block;
+use super::minmax_certificate::{LexData, certify_level, farkas};
 use super::problem::{Frame, RecruitProblem};
 
-/// Multiplier above which an activity counts as determined (multipliers are normalised by
-/// `Σ z = 1`).
-pub(crate) const DETERMINED: f64 = 1e-7;
-/// Relative tolerance of the certificate's primal and dual checks.
-const CERT_TOL: f64 = 1e-9;
 /// Reduced-cost tolerance of the pricing.
 const PRICE_TOL: f64 = 1e-11;
 /// Harris ratio-test tolerance (activity units).
@@ -63,15 +57,8 @@ pub(crate) enum LexOutcome {
 /// Reusable buffers of one block.
 #[derive(Debug, Default, Clone)]
 pub(crate) struct SimplexScratch {
-    m: usize,
-    n: usize,
-    /// `G` column-major, `m × n`.
-    g: Vec<f64>,
-    tau: Vec<f64>,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    /// Min/max rows: (unknown, sign).
-    pm: Vec<(usize, f64)>,
+    /// The block's level data.
+    data: LexData,
     /// Tableau, row-major, `rows × cols`.
     t: Vec<f64>,
     x: Vec<f64>,
@@ -92,52 +79,26 @@ pub(crate) struct SimplexScratch {
 
 impl SimplexScratch {
     fn rows(&self) -> usize {
-        self.m + self.pm.len()
+        self.data.b.m + self.data.pm.len()
     }
     fn cols(&self) -> usize {
-        self.n + 1 + self.pm.len() + self.m
+        self.data.b.n + 1 + self.data.pm.len() + self.data.b.m
     }
     fn beta(&self) -> usize {
-        self.n
+        self.data.b.n
     }
     fn slack(&self, r: usize) -> usize {
-        self.n + 1 + r
+        self.data.b.n + 1 + r
     }
     fn art(&self, e: usize) -> usize {
-        self.n + 1 + self.pm.len() + e
+        self.data.b.n + 1 + self.data.pm.len() + e
     }
 }
 
 /// Loads the block data (activity units) and sizes the buffers.
 fn load(problem: &RecruitProblem, block: &Block, frame: &Frame, ub: bool, sc: &mut SimplexScratch) {
-    let unknowns = problem.unknowns();
-    let (m, n) = (block.coordinates.len(), block.unknowns.len());
-    sc.m = m;
-    sc.n = n;
-    sc.g.clear();
-    for &j in &block.unknowns {
-        for &c in &block.coordinates {
-            sc.g.push(frame.c[(c, j)] * unknowns[j].strength);
-        }
-    }
-    sc.tau.clear();
-    sc.tau
-        .extend(block.coordinates.iter().map(|&c| frame.tau[c]));
-    sc.lo.clear();
-    sc.hi.clear();
-    sc.pm.clear();
-    for (k, &j) in block.unknowns.iter().enumerate() {
-        let u = &unknowns[j];
-        let hi = if ub { u.upper } else { f64::INFINITY };
-        sc.lo.push(u.lower);
-        sc.hi.push(hi);
-        if hi > 0.0 {
-            sc.pm.push((k, 1.0));
-        }
-        if u.lower < 0.0 {
-            sc.pm.push((k, -1.0));
-        }
-    }
+    sc.data.load(problem, block, frame, ub);
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
     let (rows, cols) = (sc.rows(), sc.cols());
     sc.t.clear();
     sc.t.resize(rows * cols, 0.0);
@@ -158,7 +119,7 @@ fn load(problem: &RecruitProblem, block: &Block, frame: &Frame, ub: bool, sc: &m
     sc.lambda.clear();
     sc.lambda.resize(m, 0.0);
     sc.z.clear();
-    sc.z.resize(sc.pm.len(), 0.0);
+    sc.z.resize(sc.data.pm.len(), 0.0);
     sc.a.clear();
     sc.a.resize(n, 0.0);
 }
@@ -166,18 +127,18 @@ fn load(problem: &RecruitProblem, block: &Block, frame: &Frame, ub: bool, sc: &m
 /// Sets up phase 1: nonbasic activities at the bound-clamped zero, β at the largest of their
 /// magnitudes, slacks and artificials basic.
 fn init(sc: &mut SimplexScratch) {
-    let (m, n, cols) = (sc.m, sc.n, sc.cols());
+    let (m, n, cols) = (sc.data.b.m, sc.data.b.n, sc.cols());
     let mut beta0 = 0.0_f64;
     for k in 0..n {
-        let v = 0.0_f64.clamp(sc.lo[k], sc.hi[k]);
+        let v = 0.0_f64.clamp(sc.data.b.lo[k], sc.data.b.hi[k]);
         sc.x[k] = v;
-        sc.lb[k] = sc.lo[k];
-        sc.ub[k] = sc.hi[k];
-        if sc.lo[k] == sc.hi[k] {
+        sc.lb[k] = sc.data.b.lo[k];
+        sc.ub[k] = sc.data.b.hi[k];
+        if sc.data.b.lo[k] == sc.data.b.hi[k] {
             sc.fixed[k] = true;
         }
     }
-    for &(k, s) in &sc.pm {
+    for &(k, s) in &sc.data.pm {
         if !sc.fixed[k] {
             beta0 = beta0.max(s * sc.x[k]);
         }
@@ -187,7 +148,7 @@ fn init(sc: &mut SimplexScratch) {
     sc.lb[b] = 0.0;
     sc.ub[b] = f64::INFINITY;
     // Min/max rows: ±a_k − β + s_r = 0.
-    for (r, &(k, s)) in sc.pm.iter().enumerate() {
+    for (r, &(k, s)) in sc.data.pm.iter().enumerate() {
         let row = m + r;
         let sl = n + 1 + r;
         sc.t[row * cols + k] = s;
@@ -206,16 +167,16 @@ fn init(sc: &mut SimplexScratch) {
     // Equilibrium rows with artificials: σ_e (G a − τ)_e + art_e... written as
     // σ_e (G a)_e + art_e = σ_e τ_e with art_e = σ_e (τ − G a)_e ≥ 0.
     for e in 0..m {
-        let mut res = sc.tau[e];
+        let mut res = sc.data.b.tau[e];
         for k in 0..n {
-            res -= sc.g[k * m + e] * sc.x[k];
+            res -= sc.data.b.g[k * m + e] * sc.x[k];
         }
         let s = if res < 0.0 { -1.0 } else { 1.0 };
         sc.sigma[e] = s;
         for k in 0..n {
-            sc.t[e * cols + k] = s * sc.g[k * m + e];
+            sc.t[e * cols + k] = s * sc.data.b.g[k * m + e];
         }
-        let ar = n + 1 + sc.pm.len() + e;
+        let ar = n + 1 + sc.data.pm.len() + e;
         sc.t[e * cols + ar] = 1.0;
         sc.x[ar] = s * res;
         sc.lb[ar] = 0.0;
@@ -411,155 +372,33 @@ fn move_along(sc: &mut SimplexScratch, j: usize, dir: f64, step: f64) {
     }
 }
 
-/// Checks the current level's optimum from the original data and marks the determined
-/// activities in `sc.det`. Returns false when a check fails or nothing is determined.
+/// Checks the current level's optimum from the original data (multipliers read off the reduced
+/// costs: `λ_e = −σ_e d_art(e)`, `z_r = d_s(r)`) and marks the determined activities in `sc.det`.
 fn certify(sc: &mut SimplexScratch) -> bool {
-    let (m, n) = (sc.m, sc.n);
-    let beta = sc.x[sc.beta()];
-    // Multipliers from the reduced costs: π_e = −σ_e d_art(e), z_r = d_s(r).
-    let mut lmax = 0.0_f64;
-    for e in 0..m {
+    for e in 0..sc.data.b.m {
         sc.lambda[e] = -sc.sigma[e] * sc.d[sc.art(e)];
-        lmax = lmax.max(sc.lambda[e].abs());
     }
-    for r in 0..sc.pm.len() {
+    for r in 0..sc.data.pm.len() {
         sc.z[r] = sc.d[sc.slack(r)];
     }
-    let mut amax = beta.abs();
-    let mut gmax = 0.0_f64;
-    for k in 0..n {
-        amax = amax.max(sc.x[k].abs());
-        let col = &sc.g[k * m..(k + 1) * m];
-        gmax = gmax.max(col.iter().map(|v| v.abs()).sum::<f64>());
-    }
-    let ep = CERT_TOL * amax.max(1.0);
-    let ed = CERT_TOL * (gmax * lmax).max(1.0);
-    // Primal: equilibrium.
-    let tmax = sc.tau.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
-    for e in 0..m {
-        let mut r = -sc.tau[e];
-        let mut mag = sc.tau[e].abs();
-        for k in 0..n {
-            let v = sc.g[k * m + e] * sc.x[k];
-            r += v;
-            mag = mag.max(v.abs());
-        }
-        if r.abs() > 1e-10 * mag.max(tmax).max(1.0) {
-            return false;
-        }
-    }
-    // Primal: bounds and min/max rows; dual: z ≥ 0 and complementarity.
-    for k in 0..n {
-        if sc.x[k] < sc.lo[k] - ep || sc.x[k] > sc.hi[k] + ep {
-            return false;
-        }
-    }
-    let mut zsum = 0.0;
-    for (r, &(k, s)) in sc.pm.iter().enumerate() {
-        let z = sc.z[r];
-        if sc.fixed[k] {
-            if z.abs() > ed {
-                return false;
-            }
-            continue;
-        }
-        let slack = beta - s * sc.x[k];
-        if slack < -ep || z < -ed || (z > ed && slack > ep) {
-            return false;
-        }
-        zsum += z;
-    }
-    // β: d_β = 1 − Σ z (recomputed), zero unless β sits at its bound 0.
-    let dbeta = 1.0 - zsum;
-    if beta > ep {
-        if dbeta.abs() > ed {
-            return false;
-        }
-    } else if dbeta < -ed {
-        return false;
-    }
-    // Dual: bound multipliers u_k = −g_kᵀλ + Σ_r s_r z_r, recomputed from G.
-    sc.det.iter_mut().for_each(|v| *v = false);
-    let mut any = false;
-    for k in 0..n {
-        if sc.fixed[k] {
-            continue;
-        }
-        let col = &sc.g[k * m..(k + 1) * m];
-        let mut u = 0.0;
-        for e in 0..m {
-            u -= col[e] * sc.lambda[e];
-        }
-        let at_lo = sc.x[k] - sc.lo[k] <= ep;
-        let at_hi = sc.hi[k] - sc.x[k] <= ep;
-        let mut det = false;
-        for (r, &(kk, s)) in sc.pm.iter().enumerate() {
-            if kk == k {
-                u += s * sc.z[r];
-                if sc.z[r] > DETERMINED {
-                    det = true;
-                }
-            }
-        }
-        if (u > ed && !at_lo) || (u < -ed && !at_hi) {
-            return false;
-        }
-        let udet = DETERMINED.max(100.0 * ed);
-        if (u > udet && at_lo) || (u < -udet && at_hi) {
-            det = true;
-        }
-        if dbeta > DETERMINED && beta <= ep {
-            det = true;
-        }
-        sc.det[k] = det;
-        any |= det;
-    }
-    any
+    let n = sc.data.b.n;
+    certify_level(
+        &sc.data,
+        &sc.x[..n],
+        sc.x[sc.beta()],
+        &sc.fixed,
+        &sc.lambda,
+        &sc.z,
+        &mut sc.det,
+    )
 }
 
-/// Checks the phase-1 multipliers as a Farkas certificate that `G a = τ, lo ≤ a ≤ hi` has no
-/// solution (β is unbounded above, so the min/max rows never cause infeasibility):
-/// `V = yᵀτ − Σ_k max(s_k lo_k, s_k hi_k) > 0` with `s_k = g_kᵀy`, where an infinite bound in
-/// the direction of `s_k` is allowed only for `|s_k|` at rounding level. Recomputed from `G`.
-fn farkas(sc: &SimplexScratch) -> bool {
-    let (m, n) = (sc.m, sc.n);
-    // π_e from the artificial's reduced cost: d_art = 1 − σ_e π_e.
-    let mut y = [0.0_f64; 64];
-    if m > y.len() {
-        return false;
+/// The phase-1 multipliers `y_e = σ_e (1 − d_art(e))` checked as a Farkas certificate.
+fn phase1_farkas(sc: &mut SimplexScratch) -> bool {
+    for e in 0..sc.data.b.m {
+        sc.lambda[e] = sc.sigma[e] * (1.0 - sc.d[sc.art(e)]);
     }
-    for e in 0..m {
-        y[e] = sc.sigma[e] * (1.0 - sc.d[sc.art(e)]);
-    }
-    let ymax = y[..m].iter().fold(0.0_f64, |a, v| a.max(v.abs()));
-    if !(ymax > 0.0 && ymax.is_finite()) {
-        return false;
-    }
-    let mut v = 0.0;
-    let mut mag = 0.0;
-    for e in 0..m {
-        v += y[e] * sc.tau[e];
-        mag += (y[e] * sc.tau[e]).abs();
-    }
-    for k in 0..n {
-        let col = &sc.g[k * m..(k + 1) * m];
-        let mut s = 0.0;
-        let mut sm = 0.0;
-        for e in 0..m {
-            s += col[e] * y[e];
-            sm += (col[e] * y[e]).abs();
-        }
-        if s.abs() <= 1e-13 * sm {
-            continue;
-        }
-        let bound = if s > 0.0 { sc.hi[k] } else { sc.lo[k] };
-        if !bound.is_finite() {
-            return false;
-        }
-        v -= s * bound;
-        mag += (s * bound).abs();
-    }
-    v > 1e-9 * mag.max(1e-300)
+    farkas(&sc.data, &sc.lambda)
 }
 
 /// Solves min/max strict for `block` of `frame` (upper bounds enforced when `ub`).
@@ -572,17 +411,17 @@ pub(crate) fn solve(
 ) -> LexOutcome {
     load(problem, block, frame, ub, sc);
     init(sc);
-    let (m, n) = (sc.m, sc.n);
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
     let limit = 20 * (sc.rows() + sc.cols());
     let mut pivots = 0;
     if !simplex(sc, &mut pivots, limit) {
         return LexOutcome::Failed;
     }
     // Phase 1 optimum: infeasible if the artificials cannot reach 0.
-    let tmax = sc.tau.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let tmax = sc.data.b.tau.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
     let infeas: f64 = (0..m).map(|e| sc.x[sc.art(e)]).sum();
     if infeas > 1e-9 * tmax.max(1.0) {
-        return if farkas(sc) {
+        return if phase1_farkas(sc) {
             LexOutcome::InfeasibleCertified
         } else {
             LexOutcome::Infeasible
@@ -615,8 +454,8 @@ pub(crate) fn solve(
                 sc.fixed[k] = true;
                 sc.lb[k] = sc.x[k];
                 sc.ub[k] = sc.x[k];
-                for r in 0..sc.pm.len() {
-                    if sc.pm[r].0 == k {
+                for r in 0..sc.data.pm.len() {
+                    if sc.data.pm[r].0 == k {
                         let sl = sc.slack(r);
                         sc.lb[sl] = f64::NEG_INFINITY;
                     }

@@ -4,10 +4,11 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
+use super::blocks::BlockData;
 use super::dense::{
     cholesky_in_place, cholesky_solve, lu_in_place, lu_solve, ridged_cholesky_solve,
 };
-use super::newton::{BlockData, Smooth};
+use super::newton::Smooth;
 
 /// One unknown's point on the graph of its optimality operator `M = Ψ + N_[l̂,ĥ]` (scaled
 /// units), from the Minty parameter θ = â + κ w.
@@ -237,23 +238,10 @@ fn norm_squared(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum()
 }
 
-/// Minty Newton from the activities `a0`. On success writes the activities to `out_a` and the
-/// multipliers in the units of the dual Newton to `out_lambda` and returns true.
+/// Minty Newton from the activities `a0`. On success (`"m-ok"`) writes the activities to
+/// `out_a` and the multipliers in the units of the dual Newton to `out_lambda`; otherwise
+/// returns why it stopped.
 pub(crate) fn minty_newton(
-    crit: Smooth,
-    d: &BlockData,
-    w: &mut MintyWork,
-    a0: &[f64],
-    out_a: &mut [f64],
-    out_lambda: &mut [f64],
-) -> bool {
-    let r = minty_why(crit, d, w, a0, out_a, out_lambda);
-    #[cfg(test)]
-    super::newton::note(r);
-    r == "m-ok"
-}
-
-fn minty_why(
     crit: Smooth,
     d: &BlockData,
     w: &mut MintyWork,

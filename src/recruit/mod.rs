@@ -27,8 +27,9 @@
 //! Files by method: `newton.rs` (dual Newton of the smooth criteria, certified by their KKT
 //! residual; warm and cold starts, polish, continuation in p), `minty_newton.rs` (the
 //! primal-dual Newton for high powers), `dense.rs` (their small factorizations),
-//! `minmax_simplex.rs` (the min/max strict sequence by one dense simplex, certified by LP
-//! duality), `minmax_lp.rs` (the same sequence as Clarabel LPs, the solver of record),
+//! `minmax_revised.rs` (the min/max strict sequence by a revised simplex on the equilibrium
+//! rows), `minmax_simplex.rs` (the same by one dense tableau, its fallback),
+//! `minmax_certificate.rs` (their level data and LP-duality certificates), `minmax_lp.rs` (the same sequence as Clarabel LPs, the solver of record),
 //! `program.rs` (the Clarabel conic programs), `solver.rs` (per-frame dispatch over the
 //! blocks), `trial.rs` (all frames in parallel).
 
@@ -36,7 +37,9 @@ pub mod blocks;
 mod criterion;
 mod dense;
 mod error;
+mod minmax_certificate;
 mod minmax_lp;
+mod minmax_revised;
 mod minmax_simplex;
 mod minty_newton;
 pub mod names;

@@ -15,7 +15,7 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
-use super::blocks::Block;
+use super::blocks::{Block, BlockData};
 use super::dense::{add_relative_ridge, cholesky_in_place, cholesky_solve, ridged_cholesky_solve};
 use super::minty_newton::{MintyWork, minty_newton};
 use super::problem::{Frame, RecruitProblem};
@@ -27,31 +27,6 @@ pub(crate) struct Smooth {
     pub p: f64,
     /// Weight of `|a|`.
     pub w: f64,
-}
-
-/// One block's data in activity units: `G = C N` (`m × n`, column-major), `τ` and the bounds.
-#[derive(Debug, Default, Clone)]
-pub(crate) struct BlockData {
-    /// Coordinates (rows) of the block.
-    pub m: usize,
-    /// Unknowns (columns) of the block.
-    pub n: usize,
-    /// `G` column-major: column k is `g[k m .. (k + 1) m]`.
-    pub g: Vec<f64>,
-    /// Right-hand side τ.
-    pub tau: Vec<f64>,
-    /// Lower bounds of the activities.
-    pub lo: Vec<f64>,
-    /// Upper bounds of the activities (`+∞` without the upper bound).
-    pub hi: Vec<f64>,
-}
-
-impl BlockData {
-    /// Column `g_k`.
-    #[inline]
-    pub fn col(&self, k: usize) -> &[f64] {
-        &self.g[k * self.m..(k + 1) * self.m]
-    }
 }
 
 /// Buffers of the dual Newton: the iterate and its trial, the residuals, the step and the
@@ -108,11 +83,6 @@ impl Scratch {
     pub fn reset(&mut self) {
         self.warm = false;
     }
-
-    /// Whether the last solve left a warm start.
-    pub fn is_warm(&self) -> bool {
-        self.warm
-    }
 }
 
 impl Smooth {
@@ -159,28 +129,8 @@ impl Smooth {
 
 /// Loads the block data into the scratch (resizing only on the block's first frame).
 fn load(problem: &RecruitProblem, block: &Block, frame: &Frame, ub: bool, sc: &mut Scratch) {
-    let unknowns = problem.unknowns();
-    let d = &mut sc.data;
-    let (m, n) = (block.coordinates.len(), block.unknowns.len());
-    d.m = m;
-    d.n = n;
-    d.g.clear();
-    d.lo.clear();
-    d.hi.clear();
-    for &j in &block.unknowns {
-        let u = &unknowns[j];
-        d.g.extend(
-            block
-                .coordinates
-                .iter()
-                .map(|&c| frame.c[(c, j)] * u.strength),
-        );
-        d.lo.push(u.lower);
-        d.hi.push(if ub { u.upper } else { f64::INFINITY });
-    }
-    d.tau.clear();
-    d.tau
-        .extend(block.coordinates.iter().map(|&c| frame.tau[c]));
+    sc.data.load(problem, block, frame, ub);
+    let (m, n) = (sc.data.m, sc.data.n);
     sc.a.resize(n, 0.0);
     sc.prev.resize(n, 0.0);
     sc.lambda.resize(m, 0.0);
@@ -316,24 +266,21 @@ fn newton_why(
     "maxiter"
 }
 
-/// Minty Newton from `sc.prev` (the caller fills it); on success the activities are in `sc.a`
-/// and λ in `sc.lambda`.
-fn minty_from_prev(crit: Smooth, sc: &mut Scratch) -> bool {
-    let ok = minty_newton(
+/// Minty Newton from the activities `a0`, or from `sc.prev` (the caller fills it) when `None`;
+/// on success the activities are in `sc.a` and λ in `sc.lambda`.
+fn minty_from(crit: Smooth, sc: &mut Scratch, a0: Option<&[f64]>) -> bool {
+    let start = a0.unwrap_or(sc.prev.as_slice());
+    let r = minty_newton(
         crit,
         &sc.data,
         &mut sc.minty,
-        &sc.prev,
+        start,
         &mut sc.a,
         &mut sc.lambda,
     );
-    sc.warm |= ok;
-    ok
-}
-
-/// Minty Newton from the activities `a0`.
-fn minty_from(crit: Smooth, sc: &mut Scratch, a0: &[f64]) -> bool {
-    let ok = minty_newton(crit, &sc.data, &mut sc.minty, a0, &mut sc.a, &mut sc.lambda);
+    #[cfg(test)]
+    note(r);
+    let ok = r == "m-ok";
     sc.warm |= ok;
     ok
 }
@@ -342,9 +289,11 @@ fn minty_from(crit: Smooth, sc: &mut Scratch, a0: &[f64]) -> bool {
 /// `a(y) ∝ y^{1/(p−1)}`) and the Minty Newton is used directly.
 const DUAL_NEWTON_MAX_POWER: f64 = 4.0;
 
-/// Fast path: dual Newton warm-started from the previous frame's λ of this block (or the Minty
-/// Newton from its activities). False, without trying, when there is no warm start.
-pub(crate) fn try_warm(
+/// Fast path of one frame: with a warm start (the previous frame of this chunk solved), the
+/// dual Newton from that frame's λ of this block (or the Minty Newton from its activities);
+/// without one (the first frame of a chunk), the cold start of [`cold_start`]. The caller
+/// falls back to Clarabel when it returns false.
+pub(crate) fn try_fast(
     crit: Smooth,
     problem: &RecruitProblem,
     block: &Block,
@@ -352,35 +301,30 @@ pub(crate) fn try_warm(
     ub: bool,
     sc: &mut Scratch,
 ) -> bool {
-    if !sc.warm || sc.lambda.len() != block.coordinates.len() || sc.a.len() != block.unknowns.len()
-    {
+    let warm = sc.warm;
+    if warm {
+        if sc.lambda.len() != block.coordinates.len() || sc.a.len() != block.unknowns.len() {
+            return false;
+        }
+        sc.prev.clear();
+        sc.prev.extend_from_slice(&sc.a);
+    } else if crit.p > DUAL_NEWTON_MAX_POWER {
         return false;
     }
-    sc.prev.clear();
-    sc.prev.extend_from_slice(&sc.a);
     load(problem, block, frame, ub, sc);
     sc.warm = false;
-    sc.dual.lambda.copy_from_slice(&sc.lambda);
-    (crit.p <= DUAL_NEWTON_MAX_POWER && newton(crit, sc)) || minty_from_prev(crit, sc)
+    if warm {
+        sc.dual.lambda.copy_from_slice(&sc.lambda);
+        (crit.p <= DUAL_NEWTON_MAX_POWER && newton(crit, sc)) || minty_from(crit, sc, None)
+    } else {
+        cold_start(crit, sc)
+    }
 }
 
-/// Fast path without a warm start (the first frame of a chunk): dual Newton from the
-/// multipliers of the same problem without bounds and with `p = 2`, `λ = 2 (G Gᵀ)⁻¹ τ` (the
-/// exact answer when no bound is active in a Σa² block). Only for `p ≤ 4` (the dual Newton's
-/// range); the caller falls back to Clarabel when it fails.
-pub(crate) fn try_cold(
-    crit: Smooth,
-    problem: &RecruitProblem,
-    block: &Block,
-    frame: &Frame,
-    ub: bool,
-    sc: &mut Scratch,
-) -> bool {
-    if crit.p > DUAL_NEWTON_MAX_POWER {
-        return false;
-    }
-    load(problem, block, frame, ub, sc);
-    sc.warm = false;
+/// The cold start (a chunk's first frame, block loaded): dual Newton from the multipliers of
+/// the same problem without bounds and with `p = 2`, `λ = 2 (G Gᵀ)⁻¹ τ` (the exact answer when
+/// no bound is active in a Σa² block). Only for `p ≤ 4` (the dual Newton's range).
+fn cold_start(crit: Smooth, sc: &mut Scratch) -> bool {
     let d = &sc.data;
     let w = &mut sc.dual;
     let m = d.m;
@@ -421,7 +365,7 @@ pub(crate) fn polish(
     load(problem, block, frame, ub, sc);
     sc.warm = false;
     (crit.p <= DUAL_NEWTON_MAX_POWER && fit_lambda(crit, sc, a0) && newton(crit, sc))
-        || minty_from(crit, sc, a0)
+        || minty_from(crit, sc, Some(a0))
         || (crit.p > 4.0 && continuation(crit, sc, a0))
 }
 
@@ -470,7 +414,7 @@ fn continuation(crit: Smooth, sc: &mut Scratch, a0: &[f64]) -> bool {
     let mut p = 4.0_f64.min(crit.p);
     let c = Smooth { p, w: crit.w };
     fit_lambda(c, sc, a0);
-    if !(newton(c, sc) || minty_from(c, sc, a0)) {
+    if !(newton(c, sc) || minty_from(c, sc, Some(a0))) {
         return false;
     }
     // Above p = 4 only the Minty Newton (the dual Newton mostly stalls there).
@@ -485,7 +429,7 @@ fn continuation(crit: Smooth, sc: &mut Scratch, a0: &[f64]) -> bool {
         sc.prev.extend_from_slice(&sc.a);
         let next = (p * factor).min(crit.p);
         let c = Smooth { p: next, w: crit.w };
-        if minty_from_prev(c, sc) {
+        if minty_from(c, sc, None) {
             p = next;
             factor = (factor * factor).min(2.0);
         } else {

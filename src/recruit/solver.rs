@@ -9,7 +9,8 @@ use super::blocks::{self, Block, BlockSplit};
 use super::criterion::Criterion;
 use super::error::{RecruitError, Result};
 use super::minmax_lp::{StrictOutcome, solve_strict};
-use super::minmax_simplex::{self, LexOutcome};
+use super::minmax_revised;
+use super::minmax_simplex::LexOutcome;
 use super::newton::{self, Smooth};
 use super::problem::{Frame, RecruitProblem, UnknownKind};
 use super::program::{Form, Program, SolveOutcome};
@@ -134,8 +135,9 @@ struct BlockWorkspace {
     fallback: Option<Program>,
     /// Newton buffers and warm start (previous frame of this chunk).
     scratch: newton::Scratch,
-    /// Simplex buffers of the min/max strict shortcut.
-    lex: minmax_simplex::SimplexScratch,
+    /// Simplex buffers of the min/max strict shortcut (revised simplex and its tableau
+    /// fallback).
+    lex: minmax_revised::LexScratch,
 }
 
 /// Per-thread solver state: one Clarabel problem per block (built once, updated per frame).
@@ -229,7 +231,7 @@ impl Recruiter {
                 primary,
                 fallback: None,
                 scratch: newton::Scratch::default(),
-                lex: minmax_simplex::SimplexScratch::default(),
+                lex: minmax_revised::LexScratch::default(),
             });
         }
         Ok(RecruitWorkspace {
@@ -300,11 +302,7 @@ impl Recruiter {
             certified: true,
         };
         let a = &mut ws.activities;
-        for &j in &self.split.idle {
-            let u = &unknowns[j];
-            let hi = if ub { u.upper } else { f64::INFINITY };
-            a[j] = 0.0_f64.clamp(u.lower, hi);
-        }
+        self.idle_activities(ub, a);
         for (bi, (block, bws)) in self
             .split
             .blocks
@@ -322,7 +320,7 @@ impl Recruiter {
             let mut infeasible = None;
             let mut failed = None;
             let lex = match bws.primary {
-                Primary::Strict(_) if self.settings.fast_path => Some(minmax_simplex::solve(
+                Primary::Strict(_) if self.settings.fast_path => Some(minmax_revised::solve(
                     &self.problem,
                     block,
                     frame,
@@ -354,11 +352,7 @@ impl Recruiter {
                     // a cold start (both deterministic, so results do not depend on threads).
                     if let Some(sm) = smooth
                         && self.settings.fast_path
-                        && if bws.scratch.is_warm() {
-                            newton::try_warm(sm, &self.problem, block, frame, ub, &mut bws.scratch)
-                        } else {
-                            newton::try_cold(sm, &self.problem, block, frame, ub, &mut bws.scratch)
-                        }
+                        && newton::try_fast(sm, &self.problem, block, frame, ub, &mut bws.scratch)
                     {
                         block.scatter(&bws.scratch.a, a);
                         acc.status = acc.status.max(SolveStatus::FastPath);
@@ -480,9 +474,7 @@ impl Recruiter {
             }
         }
         if overloaded && self.settings.overload == OverloadFallback::PerFrame {
-            for &j in &self.split.idle {
-                a[j] = 0.0_f64.max(unknowns[j].lower);
-            }
+            self.idle_activities(false, a);
             for (bi, (block, bws)) in self
                 .split
                 .blocks
@@ -506,6 +498,16 @@ impl Recruiter {
             out,
         );
         Ok(())
+    }
+
+    /// The activities of the idle unknowns (acting on no included coordinate): the
+    /// bound-clamped zero, the optimum of every separable criterion (upper bounds when `ub`).
+    fn idle_activities(&self, ub: bool, a: &mut [f64]) {
+        for &j in &self.split.idle {
+            let u = &self.problem.unknowns()[j];
+            let hi = if ub { u.upper } else { f64::INFINITY };
+            a[j] = 0.0_f64.clamp(u.lower, hi);
+        }
     }
 
     /// Min/max strict without upper bounds for one block (the overload fallback): the
@@ -543,7 +545,7 @@ impl Recruiter {
         }
         if self.settings.fast_path
             && matches!(
-                minmax_simplex::solve(&self.problem, block, frame, false, &mut bws.lex),
+                minmax_revised::solve(&self.problem, block, frame, false, &mut bws.lex),
                 LexOutcome::Certified { .. }
             )
         {

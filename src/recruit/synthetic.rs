@@ -206,3 +206,52 @@ pub fn random_coupled(rng: &mut Rng, m: usize, n: usize) -> (RecruitProblem, Fra
         .expect("synthetic problem is valid by construction");
     (p, f)
 }
+
+/// One frame of `m` coordinates, `n` muscles (every fourth with the lower bound 0.02) and
+/// `act` signed actuators (5–50 N, on coordinate `i mod m`); moment arms |C| ≤ 0.05 m with about
+/// a third structurally zero, τ = C·f0 for muscle activities 0.02–0.9 scaled by 0.5–1.6 (so
+/// some frames overload): the bounded case of the min/max tests.
+pub fn random_bounded(rng: &mut Rng, m: usize, n: usize, act: usize) -> (RecruitProblem, Frame) {
+    let mut unknowns: Vec<Unknown> = (0..n)
+        .map(|i| {
+            let u = Unknown::muscle(format!("m{i}"), rng.uniform(200.0, 3000.0));
+            if i % 4 == 3 {
+                u.with_bounds(0.02, 1.0)
+            } else {
+                u
+            }
+        })
+        .collect();
+    for i in 0..act {
+        unknowns.push(Unknown::actuator(format!("act{i}"), rng.uniform(5.0, 50.0)));
+    }
+    let nu = unknowns.len();
+    let mut c = DMatrix::zeros(m, nu);
+    for j in 0..n {
+        for i in 0..m {
+            // Sparse-ish: about a third of the entries structurally zero.
+            if rng.uniform(0.0, 1.0) < 0.67 {
+                c[(i, j)] = rng.uniform(-0.05, 0.05);
+            }
+        }
+    }
+    for i in 0..act {
+        c[(i % m, n + i)] = 1.0;
+    }
+    let x0 = DVector::from_iterator(
+        nu,
+        (0..nu).map(|j| {
+            if j < n {
+                unknowns[j].strength * rng.uniform(0.02, 0.9)
+            } else {
+                0.0
+            }
+        }),
+    );
+    let tau = &c * x0 * rng.uniform(0.5, 1.6);
+    let f = Frame { time: 0.0, c, tau };
+    let names = (0..m).map(|i| format!("q{i}")).collect();
+    let p = RecruitProblem::from_frames(names, unknowns, std::slice::from_ref(&f))
+        .expect("synthetic problem is valid by construction");
+    (p, f)
+}

@@ -2,11 +2,10 @@
 //! of record): same activities to 1e-7 on gait-like trials (with and without overload) and on
 //! random coupled problems with signed actuators, active upper bounds and positive lower bounds.
 
-use nalgebra::{DMatrix, DVector};
-use recruit::recruit::synthetic::{GaitOptions, Rng, gait_like};
+use recruit::recruit::synthetic::{GaitOptions, Rng, gait_like, random_bounded};
 use recruit::recruit::{
     Criterion, DeterminedTest, Frame, FrameSolution, RecruitProblem, RecruitSettings, Recruiter,
-    SolveStatus, Unknown, solve_trial,
+    SolveStatus, solve_trial,
 };
 
 fn trial(p: &RecruitProblem, frames: &[Frame], s: RecruitSettings) -> Vec<FrameSolution> {
@@ -108,51 +107,6 @@ fn shortcut_matches_clarabel_when_muscles_saturate_or_overload() {
     }
 }
 
-/// m coordinates, n muscles, `act` signed actuators; some muscles with a positive lower bound.
-fn random_problem(rng: &mut Rng, m: usize, n: usize, act: usize) -> (RecruitProblem, Frame) {
-    let mut unknowns: Vec<Unknown> = (0..n)
-        .map(|i| {
-            let u = Unknown::muscle(format!("m{i}"), rng.uniform(200.0, 3000.0));
-            if i % 4 == 3 {
-                u.with_bounds(0.02, 1.0)
-            } else {
-                u
-            }
-        })
-        .collect();
-    for i in 0..act {
-        unknowns.push(Unknown::actuator(format!("act{i}"), rng.uniform(5.0, 50.0)));
-    }
-    let nu = unknowns.len();
-    let mut c = DMatrix::zeros(m, nu);
-    for j in 0..n {
-        for i in 0..m {
-            // Sparse-ish: about a third of the entries structurally zero.
-            if rng.uniform(0.0, 1.0) < 0.67 {
-                c[(i, j)] = rng.uniform(-0.05, 0.05);
-            }
-        }
-    }
-    for i in 0..act {
-        c[(i % m, n + i)] = 1.0;
-    }
-    let x0 = DVector::from_iterator(
-        nu,
-        (0..nu).map(|j| {
-            if j < n {
-                unknowns[j].strength * rng.uniform(0.02, 0.9)
-            } else {
-                0.0
-            }
-        }),
-    );
-    let tau = &c * x0 * rng.uniform(0.5, 1.6);
-    let f = Frame { time: 0.0, c, tau };
-    let names = (0..m).map(|i| format!("q{i}")).collect();
-    let p = RecruitProblem::from_frames(names, unknowns, std::slice::from_ref(&f)).unwrap();
-    (p, f)
-}
-
 #[test]
 fn shortcut_matches_clarabel_on_random_problems() {
     let mut rng = Rng::new(21);
@@ -161,7 +115,7 @@ fn shortcut_matches_clarabel_on_random_problems() {
     let mut no_reference = 0;
     for trial_no in 0..60 {
         let m = 1 + trial_no % 4;
-        let (p, f) = random_problem(&mut rng, m, 4 + trial_no % 9, trial_no % 3);
+        let (p, f) = random_bounded(&mut rng, m, 4 + trial_no % 9, trial_no % 3);
         for ub in [true, false] {
             let run = |fast: bool, test: DeterminedTest, tol: f64| {
                 let s = RecruitSettings {

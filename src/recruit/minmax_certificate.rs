@@ -1,0 +1,195 @@
+//! The data of one block's min/max strict sequence and the certificates that both of its
+//! simplex shortcuts (the dense tableau, `minmax_simplex.rs`, and the revised simplex on the
+//! equilibrium rows, `minmax_revised.rs`) must pass, recomputed from `G`, `τ` and the bounds
+//! (never from the solver's own factorization).
+//!
+//! Level LP (free set F, the other activities fixed): minimise β subject to `G a = τ`,
+//! `lo_i ≤ a_i ≤ hi_i`, `a_i ≤ β` (when `hi_i > 0`) and `−a_i ≤ β` (when `lo_i < 0`) for
+//! `i ∈ F`. [`certify_level`] checks a level optimum from its multipliers `λ` (equilibrium) and
+//! `z_r` (min/max rows): primal feasibility (equilibrium residual, bounds, `|a_i| ≤ β`), dual
+//! feasibility (`z ≥ 0`, `Σ z = 1` unless β = 0, bound multipliers `u_i = −g_iᵀλ + Σ ±z_r` with
+//! the sign the active bound allows and zero for activities strictly inside their bounds) and
+//! complementarity (`z_r > 0` only on tight rows), to tolerances relative to the data, and marks
+//! the *determined* activities (equal in every optimal solution): those with a tight row whose
+//! multiplier exceeds [`DETERMINED`], and every free one when β is held at 0 by its own bound.
+//! [`farkas`] checks phase-1 multipliers as a proof that no feasible point exists.
+
+#![allow(clippy::needless_range_loop)] // index loops mirror the formulas
+
+use super::blocks::{Block, BlockData};
+use super::problem::{Frame, RecruitProblem};
+
+/// Multiplier above which an activity counts as determined (multipliers are normalised by
+/// `Σ z = 1`).
+pub(crate) const DETERMINED: f64 = 1e-7;
+/// Relative tolerance of the certificate's primal and dual checks.
+const CERT_TOL: f64 = 1e-9;
+
+/// One block's level data: its [`BlockData`] and the min/max rows.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct LexData {
+    /// `G`, `τ` and the bounds in activity units.
+    pub b: BlockData,
+    /// Min/max rows: (activity, sign): `sign · a ≤ β` (when `hi > 0`, resp. `lo < 0`).
+    pub pm: Vec<(usize, f64)>,
+}
+
+impl LexData {
+    /// Loads `block` of `frame` (upper bounds enforced when `ub`), reusing the buffers.
+    pub(crate) fn load(
+        &mut self,
+        problem: &RecruitProblem,
+        block: &Block,
+        frame: &Frame,
+        ub: bool,
+    ) {
+        self.b.load(problem, block, frame, ub);
+        self.pm.clear();
+        for k in 0..self.b.n {
+            if self.b.hi[k] > 0.0 {
+                self.pm.push((k, 1.0));
+            }
+            if self.b.lo[k] < 0.0 {
+                self.pm.push((k, -1.0));
+            }
+        }
+    }
+}
+
+/// Checks a level optimum `(a, β)` with multipliers `λ` (one per equilibrium row) and `z` (one
+/// per min/max row) from the data, and marks the determined activities in `det`. Returns false
+/// when a check fails or nothing is determined.
+pub(crate) fn certify_level(
+    d: &LexData,
+    a: &[f64],
+    beta: f64,
+    fixed: &[bool],
+    lambda: &[f64],
+    z: &[f64],
+    det: &mut [bool],
+) -> bool {
+    let (m, n) = (d.b.m, d.b.n);
+    let lmax = lambda.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    let mut amax = beta.abs();
+    let mut gmax = 0.0_f64;
+    for k in 0..n {
+        amax = amax.max(a[k].abs());
+        gmax = gmax.max(d.b.col(k).iter().map(|v| v.abs()).sum::<f64>());
+    }
+    let ep = CERT_TOL * amax.max(1.0);
+    let ed = CERT_TOL * (gmax * lmax).max(1.0);
+    // Primal: equilibrium.
+    let tmax = d.b.tau_max();
+    for e in 0..m {
+        let mut r = -d.b.tau[e];
+        let mut mag = d.b.tau[e].abs();
+        for k in 0..n {
+            let v = d.b.g[k * m + e] * a[k];
+            r += v;
+            mag = mag.max(v.abs());
+        }
+        if r.abs() > 1e-10 * mag.max(tmax).max(1.0) {
+            return false;
+        }
+    }
+    // Primal: bounds and min/max rows; dual: z ≥ 0 and complementarity.
+    for k in 0..n {
+        if a[k] < d.b.lo[k] - ep || a[k] > d.b.hi[k] + ep {
+            return false;
+        }
+    }
+    let mut zsum = 0.0;
+    for (r, &(k, s)) in d.pm.iter().enumerate() {
+        if fixed[k] {
+            if z[r].abs() > ed {
+                return false;
+            }
+            continue;
+        }
+        let slack = beta - s * a[k];
+        if slack < -ep || z[r] < -ed || (z[r] > ed && slack > ep) {
+            return false;
+        }
+        zsum += z[r];
+    }
+    // β: d_β = 1 − Σ z (recomputed), zero unless β sits at its bound 0.
+    let dbeta = 1.0 - zsum;
+    if beta > ep {
+        if dbeta.abs() > ed {
+            return false;
+        }
+    } else if dbeta < -ed {
+        return false;
+    }
+    // Dual: bound multipliers u_k = −g_kᵀλ + Σ_r s_r z_r, recomputed from G.
+    det.iter_mut().for_each(|v| *v = false);
+    let mut any = false;
+    for k in 0..n {
+        if fixed[k] {
+            continue;
+        }
+        let mut u = 0.0;
+        for (ge, le) in d.b.col(k).iter().zip(lambda) {
+            u -= ge * le;
+        }
+        let at_lo = a[k] - d.b.lo[k] <= ep;
+        let at_hi = d.b.hi[k] - a[k] <= ep;
+        let mut is_det = false;
+        for (r, &(kk, s)) in d.pm.iter().enumerate() {
+            if kk == k {
+                u += s * z[r];
+                if z[r] > DETERMINED {
+                    is_det = true;
+                }
+            }
+        }
+        if (u > ed && !at_lo) || (u < -ed && !at_hi) {
+            return false;
+        }
+        let udet = DETERMINED.max(100.0 * ed);
+        if (u > udet && at_lo) || (u < -udet && at_hi) {
+            is_det = true;
+        }
+        if dbeta > DETERMINED && beta <= ep {
+            is_det = true;
+        }
+        det[k] = is_det;
+        any |= is_det;
+    }
+    any
+}
+
+/// Checks phase-1 multipliers `y` (one per equilibrium row) as a Farkas certificate that
+/// `G a = τ, lo ≤ a ≤ hi` has no solution (β is unbounded above, so the min/max rows never cause
+/// infeasibility): `V = yᵀτ − Σ_k max(s_k lo_k, s_k hi_k) > 0` with `s_k = g_kᵀy`, where an
+/// infinite bound in the direction of `s_k` is allowed only for `|s_k|` at rounding level.
+pub(crate) fn farkas(d: &LexData, y: &[f64]) -> bool {
+    let ymax = y.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    if !(ymax > 0.0 && ymax.is_finite()) {
+        return false;
+    }
+    let mut v = 0.0;
+    let mut mag = 0.0;
+    for (ye, te) in y.iter().zip(&d.b.tau) {
+        v += ye * te;
+        mag += (ye * te).abs();
+    }
+    for k in 0..d.b.n {
+        let mut s = 0.0;
+        let mut sm = 0.0;
+        for (ge, ye) in d.b.col(k).iter().zip(y) {
+            s += ge * ye;
+            sm += (ge * ye).abs();
+        }
+        if s.abs() <= 1e-13 * sm {
+            continue;
+        }
+        let bound = if s > 0.0 { d.b.hi[k] } else { d.b.lo[k] };
+        if !bound.is_finite() {
+            return false;
+        }
+        v -= s * bound;
+        mag += (s * bound).abs();
+    }
+    v > 1e-9 * mag.max(1e-300)
+}

@@ -1,0 +1,678 @@
+//! Certified shortcut for min/max strict by a bounded-variable revised simplex on the
+//! equilibrium rows only: the whole lexicographic sequence of level LPs (see
+//! `minmax_certificate.rs`) with an `m × m` basis (`m` = 3 for a leg), instead of the dense
+//! tableau's `(m + #min/max rows) × (n + 1 + #rows + m)` (18 × 31 for a leg).
+//!
+//! The min/max rows `s·a_k ≤ β` are not rows here. An activity whose row is tight is *tied* to
+//! β (`a_k = s β`, its row's slack nonbasic at 0) and eliminated: β's column in the equilibrium
+//! rows is `h = Σ_tied s_k g_k`. The basis holds `m` of {untied activities, β, artificials};
+//! every other activity is nonbasic at a bound, at an interior value where a step stopped
+//! (superbasic: free to move both ways), or tied. The moves priced are: an untied nonbasic
+//! activity up or down (column `g_k`, reduced cost `−g_kᵀy`), untying a tied one (its row's
+//! slack, column `−s g_k`, reduced cost `s g_kᵀy = z_r`) and β when nonbasic (column `h`,
+//! reduced cost `1 − hᵀy`). The ratio test covers the basic variables' bounds, the tied
+//! activities' bounds as β moves, and every untied activity's rows against the moving β (a
+//! blocking row ties the activity). A tied activity that β's decrease drives onto its bound
+//! (`a_k = β` at `lo_k > 0`) pins β there: it stays tied, β leaves the basis and may only rise,
+//! and at the optimum β's reduced cost is that row's multiplier. Each step refactors the small basis and recomputes the
+//! basic values from the data (no drift); Dantzig pricing, Harris two-pass ratio test, Bland's
+//! rule after a run of degenerate steps.
+//!
+//! Phase 1 minimises the artificials of `G a = τ` within the bounds (β plays no part); an
+//! infeasible phase 1 is checked as a Farkas certificate from its duals. Phase 2 starts from β
+//! at the largest `s·a_k` and runs the levels as the tableau does: each optimum is certified by
+//! `certify_level` (`λ = y`, `z_r` of the tied rows) before its determined activities are fixed
+//! at their values (untied, bounds clamped). [`solve`] runs this first and falls back to the
+//! tableau (`minmax_simplex.rs`) when it is not certified, then the caller to Clarabel.
+
+#![allow(clippy::needless_range_loop)] // index loops mirror the formulas
+
+use super::blocks::Block;
+use super::minmax_certificate::{LexData, certify_level, farkas};
+use super::minmax_simplex::{self, LexOutcome, SimplexScratch};
+use super::problem::{Frame, RecruitProblem};
+
+/// Largest block (equilibrium rows) solved by the revised simplex; larger blocks go to the
+/// tableau directly (the basis is inverted densely at every step, `O(m³)`).
+pub(crate) const MAX_ROWS: usize = 8;
+/// Reduced-cost tolerance of the pricing.
+const PRICE_TOL: f64 = 1e-11;
+/// Harris ratio-test tolerance (activity units).
+const HARRIS_TOL: f64 = 1e-11;
+/// No basis position / no row.
+const NONE: usize = usize::MAX;
+
+/// Buffers of both shortcuts of one block, and the activities of the last certified solve.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct LexScratch {
+    revised: RevisedScratch,
+    tableau: SimplexScratch,
+    /// True when the last [`solve`] fell back to the tableau.
+    pub(crate) by_tableau: bool,
+    /// Result: the block's activities.
+    pub a: Vec<f64>,
+}
+
+/// Solves min/max strict for `block` of `frame` (upper bounds enforced when `ub`): the revised
+/// simplex, else the dense tableau. Activities in `sc.a` when certified.
+pub(crate) fn solve(
+    problem: &RecruitProblem,
+    block: &Block,
+    frame: &Frame,
+    ub: bool,
+    sc: &mut LexScratch,
+) -> LexOutcome {
+    sc.by_tableau = false;
+    if block.coordinates.len() <= MAX_ROWS {
+        let out = revised(problem, block, frame, ub, &mut sc.revised);
+        match out {
+            LexOutcome::Certified { .. } => {
+                sc.a.clear();
+                sc.a.extend_from_slice(&sc.revised.x[..block.unknowns.len()]);
+                return out;
+            }
+            LexOutcome::InfeasibleCertified => return out,
+            LexOutcome::Infeasible | LexOutcome::Failed => {}
+        }
+    }
+    sc.by_tableau = true;
+    let out = minmax_simplex::solve(problem, block, frame, ub, &mut sc.tableau);
+    if let LexOutcome::Certified { .. } = out {
+        sc.a.clear();
+        sc.a.extend_from_slice(&sc.tableau.a);
+    }
+    out
+}
+
+/// Reusable buffers of the revised simplex.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct RevisedScratch {
+    data: LexData,
+    /// Values: activities `0..n`, β at `n`, artificial `e` at `n + 1 + e`.
+    x: Vec<f64>,
+    lb: Vec<f64>,
+    ub: Vec<f64>,
+    /// Sign `s` of the min/max row an activity is tied to (`a_k = s β`), 0 when untied.
+    tied: Vec<f64>,
+    fixed: Vec<bool>,
+    /// Variable at each basis position, and basis position of each variable (`NONE`).
+    head: Vec<usize>,
+    pos: Vec<usize>,
+    /// Sign of each artificial's column.
+    sigma: Vec<f64>,
+    /// Index in `data.pm` of each activity's `+` and `−` row (`NONE`: no such row).
+    row_p: Vec<usize>,
+    row_m: Vec<usize>,
+    /// The basis matrix (row-major, destroyed by the inversion) and its inverse (row `i`:
+    /// basis position `i`).
+    bmat: Vec<f64>,
+    binv: Vec<f64>,
+    /// β's column, duals, entering column and its image `B⁻¹ col`, right-hand side.
+    h: Vec<f64>,
+    y: Vec<f64>,
+    col: Vec<f64>,
+    w: Vec<f64>,
+    rhs: Vec<f64>,
+    /// `g_kᵀ y`.
+    gy: Vec<f64>,
+    /// Change of each variable per unit step of the entering move.
+    rate: Vec<f64>,
+    z: Vec<f64>,
+    det: Vec<bool>,
+    phase1: bool,
+}
+
+fn reset<T: Clone>(v: &mut Vec<T>, len: usize, value: T) {
+    v.clear();
+    v.resize(len, value);
+}
+
+/// The entering move of a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Move {
+    /// An untied nonbasic activity, up (`+1`) or down (`−1`).
+    Activity(usize, f64),
+    /// A tied activity leaves its row (the row's slack grows).
+    Untie(usize),
+    /// β, nonbasic, up or down.
+    Beta(f64),
+}
+
+/// What blocks a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stop {
+    /// Variable reaches a bound.
+    Bound(usize),
+    /// Activity reaches its row `s·a = β` (becomes tied with sign `s`).
+    Tie(usize, f64),
+}
+
+fn revised(
+    problem: &RecruitProblem,
+    block: &Block,
+    frame: &Frame,
+    ub: bool,
+    sc: &mut RevisedScratch,
+) -> LexOutcome {
+    sc.data.load(problem, block, frame, ub);
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    let nv = n + 1 + m;
+    reset(&mut sc.x, nv, 0.0);
+    reset(&mut sc.lb, nv, 0.0);
+    reset(&mut sc.ub, nv, f64::INFINITY);
+    reset(&mut sc.tied, n, 0.0);
+    reset(&mut sc.fixed, n, false);
+    reset(&mut sc.head, m, NONE);
+    reset(&mut sc.pos, nv, NONE);
+    reset(&mut sc.sigma, m, 1.0);
+    reset(&mut sc.row_p, n, NONE);
+    reset(&mut sc.row_m, n, NONE);
+    reset(&mut sc.bmat, m * m, 0.0);
+    reset(&mut sc.binv, m * m, 0.0);
+    for v in [&mut sc.h, &mut sc.y, &mut sc.col, &mut sc.w, &mut sc.rhs] {
+        reset(v, m, 0.0);
+    }
+    reset(&mut sc.gy, n, 0.0);
+    reset(&mut sc.rate, nv, 0.0);
+    reset(&mut sc.z, sc.data.pm.len(), 0.0);
+    reset(&mut sc.det, n, false);
+    for (r, &(k, s)) in sc.data.pm.iter().enumerate() {
+        if s > 0.0 {
+            sc.row_p[k] = r;
+        } else {
+            sc.row_m[k] = r;
+        }
+    }
+    // Phase 1: activities at the bound-clamped zero, artificials basic.
+    for k in 0..n {
+        let (lo, hi) = (sc.data.b.lo[k], sc.data.b.hi[k]);
+        sc.x[k] = 0.0_f64.clamp(lo, hi);
+        sc.lb[k] = lo;
+        sc.ub[k] = hi;
+        sc.fixed[k] = lo == hi;
+    }
+    for e in 0..m {
+        let mut res = sc.data.b.tau[e];
+        for k in 0..n {
+            res -= sc.data.b.g[k * m + e] * sc.x[k];
+        }
+        sc.sigma[e] = if res < 0.0 { -1.0 } else { 1.0 };
+        let v = n + 1 + e;
+        sc.x[v] = res.abs();
+        sc.head[e] = v;
+        sc.pos[v] = e;
+    }
+    sc.phase1 = true;
+    let limit = 20 * (2 * m + n + 1 + 2 * sc.data.pm.len());
+    let mut pivots = 0;
+    if !run(sc, &mut pivots, limit) {
+        return LexOutcome::Failed;
+    }
+    let infeas: f64 = sc.x[n + 1..].iter().sum();
+    if infeas > 1e-9 * sc.data.b.tau_max().max(1.0) {
+        return if farkas(&sc.data, &sc.y) {
+            LexOutcome::InfeasibleCertified
+        } else {
+            LexOutcome::Infeasible
+        };
+    }
+    // Phase 2: artificials held at 0, β nonbasic at the smallest value the rows allow.
+    for v in n + 1..nv {
+        sc.ub[v] = 0.0;
+        if sc.pos[v] == NONE {
+            sc.x[v] = 0.0;
+        }
+    }
+    sc.phase1 = false;
+    let mut beta = 0.0_f64;
+    for &(k, s) in &sc.data.pm {
+        if !sc.fixed[k] {
+            beta = beta.max(s * sc.x[k]);
+        }
+    }
+    sc.x[n] = beta;
+    let mut levels = 0;
+    while sc.fixed.iter().any(|f| !f) {
+        if !run(sc, &mut pivots, limit) {
+            return LexOutcome::Failed;
+        }
+        for (r, &(k, s)) in sc.data.pm.iter().enumerate() {
+            sc.z[r] = if !sc.fixed[k] && sc.tied[k] == s {
+                s * sc.gy[k]
+            } else {
+                0.0
+            };
+        }
+        // β held up by a pinned activity: β's reduced cost is that row's multiplier.
+        if sc.pos[n] == NONE
+            && sc.x[n] > 0.0
+            && let Some(k) = pinned(sc)
+        {
+            let hy: f64 = sc.h.iter().zip(&sc.y).map(|(h, y)| h * y).sum();
+            let r = if sc.tied[k] > 0.0 {
+                sc.row_p[k]
+            } else {
+                sc.row_m[k]
+            };
+            sc.z[r] += 1.0 - hy;
+        }
+        if !certify_level(
+            &sc.data,
+            &sc.x[..n],
+            sc.x[n],
+            &sc.fixed,
+            &sc.y,
+            &sc.z,
+            &mut sc.det,
+        ) {
+            return LexOutcome::Failed;
+        }
+        levels += 1;
+        for k in 0..n {
+            if sc.det[k] {
+                sc.fixed[k] = true;
+                sc.tied[k] = 0.0;
+                sc.lb[k] = sc.x[k];
+                sc.ub[k] = sc.x[k];
+            }
+        }
+    }
+    LexOutcome::Certified { levels, pivots }
+}
+
+/// Gauss–Jordan inverse of the `m × m` row-major `a` (destroyed) into `inv`, with partial
+/// pivoting; false when a pivot is below `1e-11` of the largest entry.
+fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
+    let scale = a.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    if !(scale > 0.0 && scale.is_finite()) {
+        return false;
+    }
+    inv.iter_mut().for_each(|v| *v = 0.0);
+    for i in 0..m {
+        inv[i * m + i] = 1.0;
+    }
+    for c in 0..m {
+        let mut p = c;
+        let mut best = a[c * m + c].abs();
+        for r in c + 1..m {
+            if a[r * m + c].abs() > best {
+                best = a[r * m + c].abs();
+                p = r;
+            }
+        }
+        if best <= 1e-11 * scale {
+            return false;
+        }
+        if p != c {
+            for j in 0..m {
+                a.swap(c * m + j, p * m + j);
+                inv.swap(c * m + j, p * m + j);
+            }
+        }
+        let d = 1.0 / a[c * m + c];
+        for j in 0..m {
+            a[c * m + j] *= d;
+            inv[c * m + j] *= d;
+        }
+        for r in 0..m {
+            if r == c {
+                continue;
+            }
+            let f = a[r * m + c];
+            if f != 0.0 {
+                for j in 0..m {
+                    a[r * m + j] -= f * a[c * m + j];
+                    inv[r * m + j] -= f * inv[c * m + j];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Column of variable `v` in the equilibrium rows.
+fn column(d: &LexData, h: &[f64], sigma: &[f64], v: usize, out: &mut [f64]) {
+    let n = d.b.n;
+    if v < n {
+        out.copy_from_slice(d.b.col(v));
+    } else if v == n {
+        out.copy_from_slice(h);
+    } else {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        out[v - n - 1] = sigma[v - n - 1];
+    }
+}
+
+/// Builds `h` and inverts the basis. When β is basic and the basis singular (its tied set
+/// changed), β is swapped for a nonbasic artificial (phase 2: held at 0, so nothing moves)
+/// and becomes nonbasic at its value. False when no nonsingular basis is found.
+fn factor(sc: &mut RevisedScratch) -> bool {
+    let RevisedScratch {
+        data,
+        h,
+        sigma,
+        head,
+        pos,
+        bmat,
+        binv,
+        col,
+        tied,
+        phase1,
+        ..
+    } = sc;
+    let (m, n) = (data.b.m, data.b.n);
+    h.iter_mut().for_each(|v| *v = 0.0);
+    for k in 0..n {
+        if tied[k] != 0.0 {
+            for (he, ge) in h.iter_mut().zip(data.b.col(k)) {
+                *he += tied[k] * ge;
+            }
+        }
+    }
+    let mut fill = |head: &[usize], bmat: &mut [f64]| {
+        for i in 0..m {
+            column(data, h, sigma, head[i], col);
+            for e in 0..m {
+                bmat[e * m + i] = col[e];
+            }
+        }
+    };
+    fill(head, bmat);
+    if invert(m, bmat, binv) {
+        return true;
+    }
+    let i = pos[n];
+    if *phase1 || i == NONE {
+        return false;
+    }
+    for e in 0..m {
+        let v = n + 1 + e;
+        if pos[v] != NONE {
+            continue;
+        }
+        head[i] = v;
+        fill(head, bmat);
+        if invert(m, bmat, binv) {
+            pos[v] = i;
+            pos[n] = NONE;
+            return true;
+        }
+    }
+    head[i] = n;
+    false
+}
+
+/// Basic values from the data: `x_B = B⁻¹ (τ − Σ_nonbasic col_v x_v)`, then the tied
+/// activities from β.
+fn basics(sc: &mut RevisedScratch) {
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    sc.rhs.copy_from_slice(&sc.data.b.tau);
+    for k in 0..n {
+        if sc.pos[k] == NONE && sc.tied[k] == 0.0 && sc.x[k] != 0.0 {
+            for (r, g) in sc.rhs.iter_mut().zip(sc.data.b.col(k)) {
+                *r -= g * sc.x[k];
+            }
+        }
+    }
+    if sc.pos[n] == NONE && sc.x[n] != 0.0 {
+        for (r, hh) in sc.rhs.iter_mut().zip(&sc.h) {
+            *r -= hh * sc.x[n];
+        }
+    }
+    for e in 0..m {
+        let v = n + 1 + e;
+        if sc.pos[v] == NONE {
+            sc.rhs[e] -= sc.sigma[e] * sc.x[v];
+        }
+    }
+    for i in 0..m {
+        let row = &sc.binv[i * m..(i + 1) * m];
+        sc.x[sc.head[i]] = row.iter().zip(&sc.rhs).map(|(b, r)| b * r).sum();
+    }
+    for k in 0..n {
+        if sc.tied[k] != 0.0 {
+            sc.x[k] = sc.tied[k] * sc.x[n];
+        }
+    }
+}
+
+/// Duals `y = B⁻ᵀ c_B` of the phase's cost (phase 1: the artificials; phase 2: β) and
+/// `g_kᵀ y`.
+fn duals(sc: &mut RevisedScratch) {
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    sc.y.iter_mut().for_each(|v| *v = 0.0);
+    for i in 0..m {
+        let v = sc.head[i];
+        let c = if sc.phase1 {
+            (v > n) as u8
+        } else {
+            (v == n) as u8
+        };
+        if c == 1 {
+            for e in 0..m {
+                sc.y[e] += sc.binv[i * m + e];
+            }
+        }
+    }
+    for k in 0..n {
+        sc.gy[k] = sc.data.b.col(k).iter().zip(&sc.y).map(|(g, y)| g * y).sum();
+    }
+}
+
+/// The improving move of largest reduced cost (the first one under Bland's rule), if any.
+fn price(sc: &RevisedScratch, bland: bool) -> Option<Move> {
+    let n = sc.data.b.n;
+    let mut best = 0.0;
+    let mut pick = None;
+    for k in 0..n {
+        if sc.pos[k] != NONE || sc.fixed[k] {
+            continue;
+        }
+        let (mv, dj) = if sc.tied[k] != 0.0 {
+            let dj = sc.tied[k] * sc.gy[k];
+            if dj >= -PRICE_TOL {
+                continue;
+            }
+            (Move::Untie(k), dj)
+        } else {
+            let dj = -sc.gy[k];
+            if dj < -PRICE_TOL && sc.x[k] < sc.ub[k] {
+                (Move::Activity(k, 1.0), dj)
+            } else if dj > PRICE_TOL && sc.x[k] > sc.lb[k] {
+                (Move::Activity(k, -1.0), dj)
+            } else {
+                continue;
+            }
+        };
+        if dj.abs() > best {
+            best = dj.abs();
+            pick = Some(mv);
+            if bland {
+                return pick;
+            }
+        }
+    }
+    if !sc.phase1 && sc.pos[n] == NONE {
+        let hy: f64 = sc.h.iter().zip(&sc.y).map(|(h, y)| h * y).sum();
+        let dj = 1.0 - hy;
+        let mv = if dj > PRICE_TOL && sc.x[n] > 0.0 && pinned(sc).is_none() {
+            Some(Move::Beta(-1.0))
+        } else if dj < -PRICE_TOL {
+            Some(Move::Beta(1.0))
+        } else {
+            None
+        };
+        if mv.is_some() && dj.abs() > best {
+            pick = mv;
+        }
+    }
+    pick
+}
+
+/// A tied activity at the bound that β's decrease would push it through (`a_k = β` at
+/// `lo_k > 0`, or `a_k = −β` at `hi_k < 0`): β cannot decrease below it.
+fn pinned(sc: &RevisedScratch) -> Option<usize> {
+    (0..sc.data.b.n).find(|&k| {
+        (sc.tied[k] > 0.0 && sc.x[k] <= sc.lb[k]) || (sc.tied[k] < 0.0 && sc.x[k] >= sc.ub[k])
+    })
+}
+
+/// Rates of change of every variable per unit step of `mv`.
+fn rates(sc: &mut RevisedScratch, mv: Move) {
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    let (v, dir) = match mv {
+        Move::Activity(k, d) => (k, d),
+        Move::Untie(k) => (k, 1.0),
+        Move::Beta(d) => (n, d),
+    };
+    column(&sc.data, &sc.h, &sc.sigma, v, &mut sc.col);
+    if let Move::Untie(k) = mv {
+        let s = -sc.tied[k];
+        sc.col.iter_mut().for_each(|c| *c *= s);
+    }
+    for i in 0..m {
+        let row = &sc.binv[i * m..(i + 1) * m];
+        sc.w[i] = row.iter().zip(&sc.col).map(|(b, c)| b * c).sum();
+    }
+    sc.rate.iter_mut().for_each(|r| *r = 0.0);
+    match mv {
+        Move::Activity(k, d) => sc.rate[k] = d,
+        Move::Beta(d) => sc.rate[n] = d,
+        Move::Untie(_) => {}
+    }
+    for i in 0..m {
+        sc.rate[sc.head[i]] = -dir * sc.w[i];
+    }
+    let rb = sc.rate[n];
+    for k in 0..n {
+        if sc.tied[k] != 0.0 {
+            sc.rate[k] = sc.tied[k] * rb;
+        }
+    }
+    if let Move::Untie(k) = mv {
+        sc.rate[k] = sc.tied[k] * (rb - 1.0);
+        sc.tied[k] = 0.0;
+    }
+}
+
+/// Harris two-pass ratio test over the bounds of every moving variable and, in phase 2, the
+/// rows of the untied activities against β: the blocking event and the step.
+fn ratio(sc: &RevisedScratch) -> Option<(Stop, f64)> {
+    let n = sc.data.b.n;
+    let rmax = sc.rate.iter().fold(1.0_f64, |a, r| a.max(r.abs()));
+    let ptol = 1e-9 * rmax;
+    let rb = sc.rate[n];
+    let beta = sc.x[n];
+    // Every candidate as (event, room, |rate|).
+    let visit = |f: &mut dyn FnMut(Stop, f64, f64)| {
+        for (v, &r) in sc.rate.iter().enumerate() {
+            if r > ptol && sc.ub[v].is_finite() {
+                f(Stop::Bound(v), sc.ub[v] - sc.x[v], r);
+            } else if r < -ptol && sc.lb[v].is_finite() {
+                f(Stop::Bound(v), sc.x[v] - sc.lb[v], -r);
+            }
+        }
+        if sc.phase1 {
+            return;
+        }
+        for k in 0..n {
+            if sc.tied[k] != 0.0 || sc.fixed[k] {
+                continue;
+            }
+            let rk = sc.rate[k];
+            if sc.row_p[k] != NONE {
+                let sr = rb - rk;
+                if sr < -ptol {
+                    f(Stop::Tie(k, 1.0), beta - sc.x[k], -sr);
+                }
+            }
+            if sc.row_m[k] != NONE {
+                let sr = rb + rk;
+                if sr < -ptol {
+                    f(Stop::Tie(k, -1.0), beta + sc.x[k], -sr);
+                }
+            }
+        }
+    };
+    let mut tmax = f64::INFINITY;
+    visit(&mut |_, room, a| tmax = tmax.min((room.max(0.0) + HARRIS_TOL) / a));
+    if !tmax.is_finite() {
+        return None;
+    }
+    let mut pick = None;
+    let mut big = 0.0;
+    visit(&mut |ev, room, a| {
+        let ratio = room.max(0.0) / a;
+        if ratio <= tmax && a > big {
+            big = a;
+            pick = Some((ev, ratio));
+        }
+    });
+    pick
+}
+
+/// The primal simplex of the current phase to optimality. False on the step limit, an
+/// unbounded ray or a singular basis (numerical trouble: the level LPs are bounded).
+fn run(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
+    let n = sc.data.b.n;
+    let mut degenerate = 0usize;
+    loop {
+        if !factor(sc) {
+            return false;
+        }
+        basics(sc);
+        duals(sc);
+        let bland = degenerate > 2 * (sc.x.len() + sc.data.pm.len());
+        let Some(mv) = price(sc, bland) else {
+            return true;
+        };
+        if *pivots >= limit {
+            return false;
+        }
+        *pivots += 1;
+        rates(sc, mv);
+        let Some((ev, step)) = ratio(sc) else {
+            return false;
+        };
+        for (x, r) in sc.x.iter_mut().zip(&sc.rate) {
+            *x += r * step;
+        }
+        let entering = match mv {
+            Move::Activity(k, _) | Move::Untie(k) => k,
+            Move::Beta(_) => n,
+        };
+        let leaving = match ev {
+            Stop::Bound(v) => {
+                let bound = if sc.rate[v] > 0.0 { sc.ub[v] } else { sc.lb[v] };
+                sc.x[v] = bound;
+                if v < n && sc.tied[v] != 0.0 && sc.rate[n] < 0.0 {
+                    // A tied activity at its bound pins β (`s·a_k ≤ β`, a_k at its bound):
+                    // it stays tied and β, exactly at `s·bound`, leaves the basis.
+                    sc.x[n] = sc.tied[v] * bound;
+                    n
+                } else {
+                    if v < n {
+                        sc.tied[v] = 0.0;
+                    }
+                    v
+                }
+            }
+            Stop::Tie(k, s) => {
+                sc.x[k] = s * sc.x[n];
+                sc.tied[k] = s;
+                k
+            }
+        };
+        let i = sc.pos[leaving];
+        if i != NONE && leaving != entering {
+            sc.head[i] = entering;
+            sc.pos[entering] = i;
+            sc.pos[leaving] = NONE;
+        }
+        degenerate = if step <= 0.0 { degenerate + 1 } else { 0 };
+    }
+}
+
+#[cfg(test)]
+#[path = "minmax_revised_tests.rs"]
+mod tests;

@@ -1,0 +1,225 @@
+//! The revised simplex against the dense tableau (an independent implementation of the same
+//! level sequence, certified by the same checks) on the gait trials, random coupled problems
+//! and degenerate and infeasible cases. Clarabel comparisons of the whole shortcut are in
+//! `tests/it/recruitment/minmax_fast.rs` and `minmax_revised.rs`.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::super::blocks::{self, Block};
+use super::super::minmax_simplex::{self, LexOutcome, SimplexScratch};
+use super::super::problem::{Frame, RecruitProblem, Unknown};
+use super::super::synthetic::{GaitOptions, Rng, gait_like, random_bounded};
+use super::{LexScratch, RevisedScratch, revised};
+
+/// Both methods on one block: (revised outcome, tableau outcome, largest activity difference
+/// when both are certified).
+fn both(
+    p: &RecruitProblem,
+    b: &Block,
+    f: &Frame,
+    ub: bool,
+    rs: &mut RevisedScratch,
+    ts: &mut SimplexScratch,
+) -> (LexOutcome, LexOutcome, f64) {
+    let r = revised(p, b, f, ub, rs);
+    let t = minmax_simplex::solve(p, b, f, ub, ts);
+    let mut d = 0.0_f64;
+    if matches!(r, LexOutcome::Certified { .. }) && matches!(t, LexOutcome::Certified { .. }) {
+        for k in 0..b.unknowns.len() {
+            d = d.max((rs.x[k] - ts.a[k]).abs());
+        }
+    }
+    (r, t, d)
+}
+
+fn certified(o: LexOutcome) -> bool {
+    matches!(o, LexOutcome::Certified { .. })
+}
+
+#[test]
+fn revised_certifies_every_gait_block_as_the_tableau() {
+    let mut rs = RevisedScratch::default();
+    let mut ts = SimplexScratch::default();
+    for (opt, ub) in [
+        (GaitOptions::default(), true),
+        (GaitOptions::default(), false),
+        (
+            GaitOptions {
+                frames: 60,
+                tau_scale: 2.5,
+                reserve_bound: Some(50.0),
+                actuator_strength: (20.0, 40.0),
+                ..Default::default()
+            },
+            true,
+        ),
+    ] {
+        let (p, frames) = gait_like(&opt);
+        let split = blocks::split_blocks(&p);
+        let (mut total, mut pivots) = (0, 0);
+        for f in &frames {
+            for b in split.blocks.iter().filter(|b| b.unknowns.len() > 1) {
+                let (r, t, d) = both(&p, b, f, ub, &mut rs, &mut ts);
+                assert!(certified(t), "tableau {t:?} at t = {}", f.time);
+                assert!(
+                    certified(r),
+                    "revised {r:?} (tableau {t:?}) at t = {}",
+                    f.time
+                );
+                assert!(d < 1e-9, "differ by {d:e} at t = {}", f.time);
+                if let LexOutcome::Certified { pivots: pv, .. } = r {
+                    pivots += pv;
+                }
+                total += 1;
+            }
+        }
+        println!(
+            "{opt:?} ub {ub}: {total} blocks, {:.1} revised steps per block",
+            pivots as f64 / total as f64
+        );
+    }
+}
+
+#[test]
+fn revised_matches_the_tableau_on_random_problems() {
+    let mut rng = Rng::new(7);
+    let mut rs = RevisedScratch::default();
+    let mut ts = SimplexScratch::default();
+    let (mut agree, mut revised_only_failed, mut infeasible, mut cases) = (0, 0, 0, 0);
+    for case in 0..600 {
+        let m = 1 + case % 6;
+        let n = m + 1 + (case * 7) % 15;
+        let act = case % 3;
+        // τ scaled further so that a third of the cases are far from and a third far beyond
+        // the muscles' strength.
+        let (p, mut f) = random_bounded(&mut rng, m, n, act);
+        f.tau *= [0.3, 1.0, 2.0][case % 3];
+        let b = &blocks::whole(&p).blocks[0];
+        for ub in [true, false] {
+            cases += 1;
+            let (r, t, d) = both(&p, b, &f, ub, &mut rs, &mut ts);
+            match (r, t) {
+                (LexOutcome::Certified { .. }, LexOutcome::Certified { .. }) => {
+                    assert!(d < 1e-8, "case {case} ub {ub}: differ by {d:e}");
+                    agree += 1;
+                }
+                (LexOutcome::InfeasibleCertified, t) => {
+                    // A Farkas certificate is a proof: the tableau must not find a point.
+                    assert!(
+                        !certified(t),
+                        "case {case}: revised infeasible, tableau {t:?}"
+                    );
+                    infeasible += 1;
+                }
+                (LexOutcome::Certified { .. }, t) => {
+                    assert!(
+                        !matches!(t, LexOutcome::InfeasibleCertified),
+                        "case {case}: revised certified an infeasible problem"
+                    );
+                }
+                (r, t) => {
+                    if certified(t) || t == LexOutcome::InfeasibleCertified {
+                        revised_only_failed += 1;
+                        println!("case {case} m {m} n {n} ub {ub}: revised {r:?}, tableau {t:?}");
+                    }
+                }
+            }
+        }
+    }
+    println!(
+        "{cases} cases: {agree} certified by both, {infeasible} proved infeasible, \
+         {revised_only_failed} left to the tableau"
+    );
+    assert!(
+        agree > cases / 2,
+        "only {agree} of {cases} certified by both"
+    );
+    assert!(infeasible > 0, "no infeasible case exercised");
+    assert!(
+        revised_only_failed * 50 <= cases,
+        "the revised simplex left {revised_only_failed} of {cases} to the tableau"
+    );
+}
+
+#[test]
+fn degenerate_blocks_tied_groups_zero_moments_and_fixed_activities() {
+    let mut rs = RevisedScratch::default();
+    let mut ts = SimplexScratch::default();
+    // Identical muscles (one tied group), a muscle with lo = hi (fixed from the start), τ
+    // balanced by that muscle alone (β = 0: everything determined at once) and an overload.
+    let g = [0.03, -0.02, 0.01];
+    let mut unknowns: Vec<Unknown> = (0..4)
+        .map(|i| Unknown::muscle(format!("twin{i}"), 1000.0))
+        .collect();
+    unknowns.push(Unknown::muscle("fixed", 500.0).with_bounds(0.3, 0.3));
+    unknowns.push(Unknown::muscle("other", 800.0));
+    unknowns.push(Unknown::actuator("reserve", 10.0));
+    let mut c = DMatrix::zeros(3, unknowns.len());
+    for j in 0..4 {
+        for i in 0..3 {
+            c[(i, j)] = g[i];
+        }
+    }
+    c[(2, 4)] = 0.02;
+    c[(1, 5)] = 0.04;
+    c[(2, 6)] = 1.0;
+    let names: Vec<String> = (0..3).map(|i| format!("q{i}")).collect();
+    for tau in [
+        DVector::from_vec(vec![60.0, -30.0, 20.0]),
+        DVector::from_vec(vec![0.0, 0.0, 3.0]),
+        DVector::from_vec(vec![400.0, -10.0, 50.0]),
+    ] {
+        let f = Frame {
+            time: 0.0,
+            c: c.clone(),
+            tau,
+        };
+        let p = RecruitProblem::from_frames(names.clone(), unknowns.clone(), &[f.clone()]).unwrap();
+        let b = &blocks::whole(&p).blocks[0];
+        for ub in [true, false] {
+            let (r, t, d) = both(&p, b, &f, ub, &mut rs, &mut ts);
+            assert_eq!(
+                std::mem::discriminant(&r),
+                std::mem::discriminant(&t),
+                "τ {:?} ub {ub}: revised {r:?}, tableau {t:?}",
+                f.tau
+            );
+            assert!(d < 1e-9, "τ {:?}: differ by {d:e}", f.tau);
+            if certified(r) {
+                // The twins share one value (the lexicographic optimum is unique).
+                let spread = (0..4).map(|k| rs.x[k]).fold(f64::NEG_INFINITY, f64::max)
+                    - (0..4).map(|k| rs.x[k]).fold(f64::INFINITY, f64::min);
+                assert!(spread < 1e-12, "twins spread {spread:e}");
+                if ub {
+                    assert_eq!(rs.x[4], 0.3);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn infeasible_block_is_proved_and_solve_falls_back_only_when_needed() {
+    // One coordinate, two muscles pulling the same way, τ beyond their strength with a ≤ 1.
+    let unknowns = vec![Unknown::muscle("a", 1000.0), Unknown::muscle("b", 1000.0)];
+    let c = DMatrix::from_row_slice(1, 2, &[0.05, 0.04]);
+    let f = Frame {
+        time: 0.0,
+        c,
+        tau: DVector::from_vec(vec![200.0]),
+    };
+    let p = RecruitProblem::from_frames(vec!["q".into()], unknowns, &[f.clone()]).unwrap();
+    let b = &blocks::whole(&p).blocks[0];
+    let mut sc = LexScratch::default();
+    assert_eq!(
+        super::solve(&p, b, &f, true, &mut sc),
+        LexOutcome::InfeasibleCertified
+    );
+    assert!(!sc.by_tableau);
+    // Without the upper bound: both at 200 / (50 + 40) = 2.22 (one level, tied).
+    let out = super::solve(&p, b, &f, false, &mut sc);
+    assert!(certified(out), "{out:?}");
+    assert!(!sc.by_tableau);
+    let want = 200.0 / 90.0;
+    assert!((sc.a[0] - want).abs() < 1e-12 && (sc.a[1] - want).abs() < 1e-12);
+}
