@@ -280,9 +280,14 @@ fn revised(
     LexOutcome::Certified { levels, pivots }
 }
 
-/// Gauss–Jordan inverse of the `m × m` row-major `a` (destroyed) into `inv`, with partial
-/// pivoting; false when a pivot is below `1e-11` of the largest entry.
+/// Inverse of the `m × m` row-major `a` (destroyed) into `inv`: for `m = 3` (a leg) by the
+/// adjugate, false when `|det|` is below `1e-12` of the product of the column norms (Hadamard's
+/// bound); otherwise by Gauss–Jordan with partial pivoting, false when a pivot is below `1e-11`
+/// of the largest entry. Either way the basic values are recomputed from it and certified.
 fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
+    if m == 3 {
+        return invert3(a, inv);
+    }
     let scale = a.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
     if !(scale > 0.0 && scale.is_finite()) {
         return false;
@@ -326,6 +331,35 @@ fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
                 }
             }
         }
+    }
+    true
+}
+
+/// The 3 × 3 case of [`invert`].
+fn invert3(a: &[f64], inv: &mut [f64]) -> bool {
+    let &[a0, a1, a2, a3, a4, a5, a6, a7, a8] = a else {
+        return false;
+    };
+    let c = [
+        a4 * a8 - a5 * a7,
+        a2 * a7 - a1 * a8,
+        a1 * a5 - a2 * a4,
+        a5 * a6 - a3 * a8,
+        a0 * a8 - a2 * a6,
+        a2 * a3 - a0 * a5,
+        a3 * a7 - a4 * a6,
+        a1 * a6 - a0 * a7,
+        a0 * a4 - a1 * a3,
+    ];
+    let det = a0 * c[0] + a1 * c[3] + a2 * c[6];
+    let norm = |i: usize| (a[i] * a[i] + a[3 + i] * a[3 + i] + a[6 + i] * a[6 + i]).sqrt();
+    let bound = norm(0) * norm(1) * norm(2);
+    if !(det.abs() > 1e-12 * bound && bound.is_finite()) {
+        return false;
+    }
+    let d = 1.0 / det;
+    for (o, ci) in inv.iter_mut().zip(c) {
+        *o = ci * d;
     }
     true
 }

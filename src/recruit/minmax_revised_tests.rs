@@ -223,3 +223,23 @@ fn infeasible_block_is_proved_and_solve_falls_back_only_when_needed() {
     let want = 200.0 / 90.0;
     assert!((sc.a[0] - want).abs() < 1e-12 && (sc.a[1] - want).abs() < 1e-12);
 }
+
+#[test]
+fn three_by_three_inverse_by_the_adjugate() {
+    let mut rng = Rng::new(3);
+    for _ in 0..200 {
+        let a: Vec<f64> = (0..9).map(|_| rng.uniform(-100.0, 100.0)).collect();
+        let mut inv = [0.0; 9];
+        assert!(super::invert3(&a, &mut inv));
+        for r in 0..3 {
+            for c in 0..3 {
+                let v: f64 = (0..3).map(|k| a[r * 3 + k] * inv[k * 3 + c]).sum();
+                let want = if r == c { 1.0 } else { 0.0 };
+                assert!((v - want).abs() < 1e-9, "A A⁻¹ [{r}][{c}] = {v}");
+            }
+        }
+    }
+    // Rank 2 (third column = first + second): refused.
+    let a = [1.0, 2.0, 3.0, 4.0, 5.0, 9.0, -1.0, 0.5, -0.5];
+    assert!(!super::invert3(&a, &mut [0.0; 9]));
+}
