@@ -21,7 +21,8 @@
 //!
 //! Shortcuts, each certified from the data before it is accepted (else Clarabel, the solver of
 //! record, is used): the dual / Minty Newton for the smooth criteria (also polishing every
-//! Clarabel answer of theirs), and a dense simplex for the whole min/max strict sequence.
+//! Clarabel answer of theirs), and a revised simplex (with a dense tableau as its fallback) for the whole min/max strict
+//! sequence.
 //! [`FrameSolution::certified`] says whether a frame's answer passed such a check.
 //!
 //! Files by method: `newton.rs` (dual Newton of the smooth criteria, certified by their KKT
@@ -29,7 +30,8 @@
 //! primal-dual Newton for high powers), `dense.rs` (their small factorizations),
 //! `minmax_revised.rs` (the min/max strict sequence by a revised simplex on the equilibrium
 //! rows), `minmax_simplex.rs` (the same by one dense tableau, its fallback),
-//! `minmax_certificate.rs` (their level data and LP-duality certificates), `minmax_lp.rs` (the same sequence as Clarabel LPs, the solver of record),
+//! `minmax_certificate.rs` (their level data and LP-duality certificates), `minmax_lp.rs`
+//! (the same sequence as Clarabel LPs, the solver of record),
 //! `program.rs` (the Clarabel conic programs), `solver.rs` (per-frame dispatch over the
 //! blocks), `trial.rs` (all frames in parallel).
 
