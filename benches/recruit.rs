@@ -28,8 +28,8 @@
 //!
 //! The "Clarabel only" column includes the certified Newton polish of the smooth criteria.
 //!
-//! 2026-12-17: min/max strict by the revised simplex on the equilibrium rows, 233 k → 216 k
-//! instructions per frame (callgrind), about 15–18 µs per frame (README, "Min/max strict by a
+//! 2026-12-17: min/max strict by the revised simplex on the equilibrium rows, 233 k → 171 k
+//! instructions per frame (callgrind), about 14 µs per frame (README, "Min/max strict by a
 //! revised simplex").
 
 use std::hint::black_box;

@@ -21,8 +21,8 @@
 //!
 //! Shortcuts, each certified from the data before it is accepted (else Clarabel, the solver of
 //! record, is used): the dual / Minty Newton for the smooth criteria (also polishing every
-//! Clarabel answer of theirs), and a revised simplex (with a dense tableau as its fallback) for the whole min/max strict
-//! sequence.
+//! Clarabel answer of theirs), and a revised simplex (with a dense tableau as its fallback)
+//! for the whole min/max strict sequence.
 //! [`FrameSolution::certified`] says whether a frame's answer passed such a check.
 //!
 //! Files by method: `newton.rs` (dual Newton of the smooth criteria, certified by their KKT

@@ -303,20 +303,8 @@ impl Recruiter {
         };
         let a = &mut ws.activities;
         self.idle_activities(ub, a);
-        for (bi, (block, bws)) in self
-            .split
-            .blocks
-            .iter()
-            .zip(ws.blocks.iter_mut())
-            .enumerate()
-        {
-            let fail = |status: String, hint: &'static str| RecruitError::Infeasible {
-                frame: index,
-                time: frame.time,
-                block: bi,
-                status,
-                hint,
-            };
+        for (bi, (block, bws)) in self.with_workspaces(&mut ws.blocks) {
+            let fail = |status, hint| infeasible(index, frame, bi, status, hint);
             let mut infeasible = None;
             let mut failed = None;
             let lex = match bws.primary {
@@ -475,13 +463,7 @@ impl Recruiter {
         }
         if overloaded && self.settings.overload == OverloadFallback::PerFrame {
             self.idle_activities(false, a);
-            for (bi, (block, bws)) in self
-                .split
-                .blocks
-                .iter()
-                .zip(ws.blocks.iter_mut())
-                .enumerate()
-            {
+            for (bi, (block, bws)) in self.with_workspaces(&mut ws.blocks) {
                 self.overload_block(bi, block, bws, frame, index, a, &mut acc)?;
             }
         }
@@ -498,6 +480,14 @@ impl Recruiter {
             out,
         );
         Ok(())
+    }
+
+    /// The blocks with their workspaces, numbered.
+    fn with_workspaces<'a>(
+        &'a self,
+        ws: &'a mut [BlockWorkspace],
+    ) -> impl Iterator<Item = (usize, (&'a Block, &'a mut BlockWorkspace))> + 'a {
+        self.split.blocks.iter().zip(ws.iter_mut()).enumerate()
     }
 
     /// The activities of the idle unknowns (acting on no included coordinate): the
@@ -523,13 +513,7 @@ impl Recruiter {
         a: &mut [f64],
         acc: &mut Acc,
     ) -> Result<()> {
-        let fail = |status: String, hint: &'static str| RecruitError::Infeasible {
-            frame: index,
-            time: frame.time,
-            block: bi,
-            status,
-            hint,
-        };
+        let fail = |status, hint| infeasible(index, frame, bi, status, hint);
         if let Primary::Single = bws.primary {
             return match single_unknown(&self.problem, block, frame, false, self.settings.tolerance)
             {
@@ -635,6 +619,23 @@ impl Recruiter {
     /// The criterion being solved.
     pub fn criterion(&self) -> Criterion {
         self.settings.criterion
+    }
+}
+
+/// The error of block `block` of frame `index` that could not be solved.
+fn infeasible(
+    index: usize,
+    frame: &Frame,
+    block: usize,
+    status: String,
+    hint: &'static str,
+) -> RecruitError {
+    RecruitError::Infeasible {
+        frame: index,
+        time: frame.time,
+        block,
+        status,
+        hint,
     }
 }
 
