@@ -174,7 +174,9 @@ fn degenerate_blocks_tied_groups_zero_moments_and_fixed_activities() {
             c: c.clone(),
             tau,
         };
-        let p = RecruitProblem::from_frames(names.clone(), unknowns.clone(), &[f.clone()]).unwrap();
+        let p =
+            RecruitProblem::from_frames(names.clone(), unknowns.clone(), std::slice::from_ref(&f))
+                .unwrap();
         let b = &blocks::whole(&p).blocks[0];
         for ub in [true, false] {
             let (r, t, d) = both(&p, b, &f, ub, &mut rs, &mut ts);
@@ -208,7 +210,8 @@ fn infeasible_block_is_proved_and_solve_falls_back_only_when_needed() {
         c,
         tau: DVector::from_vec(vec![200.0]),
     };
-    let p = RecruitProblem::from_frames(vec!["q".into()], unknowns, &[f.clone()]).unwrap();
+    let p =
+        RecruitProblem::from_frames(vec!["q".into()], unknowns, std::slice::from_ref(&f)).unwrap();
     let b = &blocks::whole(&p).blocks[0];
     let mut sc = LexScratch::default();
     assert_eq!(
