@@ -147,28 +147,9 @@ fn degenerate_blocks_tied_groups_zero_moments_and_fixed_activities() {
     let mut ts = SimplexScratch::default();
     // Identical muscles (one tied group), a muscle with lo = hi (fixed from the start), τ
     // balanced by that muscle alone (β = 0: everything determined at once) and an overload.
-    let g = [0.03, -0.02, 0.01];
-    let mut unknowns: Vec<Unknown> = (0..4)
-        .map(|i| Unknown::muscle(format!("twin{i}"), 1000.0))
-        .collect();
-    unknowns.push(Unknown::muscle("fixed", 500.0).with_bounds(0.3, 0.3));
-    unknowns.push(Unknown::muscle("other", 800.0));
-    unknowns.push(Unknown::actuator("reserve", 10.0));
-    let mut c = DMatrix::zeros(3, unknowns.len());
-    for j in 0..4 {
-        for i in 0..3 {
-            c[(i, j)] = g[i];
-        }
-    }
-    c[(2, 4)] = 0.02;
-    c[(1, 5)] = 0.04;
-    c[(2, 6)] = 1.0;
+    let (unknowns, c, taus) = crate::recruit::synthetic::degenerate_block();
     let names: Vec<String> = (0..3).map(|i| format!("q{i}")).collect();
-    for tau in [
-        DVector::from_vec(vec![60.0, -30.0, 20.0]),
-        DVector::from_vec(vec![0.0, 0.0, 3.0]),
-        DVector::from_vec(vec![400.0, -10.0, 50.0]),
-    ] {
+    for tau in taus {
         let f = Frame {
             time: 0.0,
             c: c.clone(),

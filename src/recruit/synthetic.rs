@@ -255,3 +255,32 @@ pub fn random_bounded(rng: &mut Rng, m: usize, n: usize, act: usize) -> (Recruit
         .expect("synthetic problem is valid by construction");
     (p, f)
 }
+
+/// A degenerate min/max block over three coordinates: four identical muscles (one tied group),
+/// a muscle held at 0.3 by `lo = hi`, another muscle and a reserve, with three moments: a
+/// feasible one, one the held muscle balances alone (β = 0), and an overload. Returns the
+/// unknowns, `C` and the moments.
+pub fn degenerate_block() -> (Vec<Unknown>, DMatrix<f64>, [DVector<f64>; 3]) {
+    let g = [0.03, -0.02, 0.01];
+    let mut unknowns: Vec<Unknown> = (0..4)
+        .map(|i| Unknown::muscle(format!("twin{i}"), 1000.0))
+        .collect();
+    unknowns.push(Unknown::muscle("held", 500.0).with_bounds(0.3, 0.3));
+    unknowns.push(Unknown::muscle("other", 800.0));
+    unknowns.push(Unknown::actuator("reserve", 10.0));
+    let mut c = DMatrix::zeros(3, unknowns.len());
+    for j in 0..4 {
+        for (i, gi) in g.iter().enumerate() {
+            c[(i, j)] = *gi;
+        }
+    }
+    c[(2, 4)] = 0.02;
+    c[(1, 5)] = 0.04;
+    c[(2, 6)] = 1.0;
+    let taus = [
+        DVector::from_vec(vec![60.0, -30.0, 20.0]),
+        DVector::from_vec(vec![0.0, 0.0, 3.0]),
+        DVector::from_vec(vec![400.0, -10.0, 50.0]),
+    ];
+    (unknowns, c, taus)
+}

@@ -20,6 +20,20 @@ fn setup(name: &str) -> recruit::setup::Setup {
     s
 }
 
+/// The study's drive and integrator: forces recruited at 51 samples, Dopri5 at rtol 1e-6, a
+/// budget of `max_steps`.
+fn sampled_51(max_steps: usize) -> MuscleRunOptions {
+    MuscleRunOptions {
+        drive: recruit::pipeline::replay::MuscleDriveMode::Sampled(51),
+        integrator: MuscleIntegrator::Dopri5 {
+            rtol: 1e-6,
+            atol: 1e-8,
+        },
+        max_steps,
+        ..MuscleRunOptions::default()
+    }
+}
+
 /// What the comparison found.
 struct Found {
     /// Frames recorded.
@@ -159,18 +173,10 @@ fn gait_swing_muscle_driven_without_feedback_equals_force_driven() {
 /// 4000 steps.
 #[test]
 fn a_muscle_recruited_at_zero_gets_no_input_and_no_force() {
-    use recruit::pipeline::replay::{MuscleDriveMode, OFF_ACTIVATION};
+    use recruit::pipeline::replay::OFF_ACTIVATION;
     let ctx = MuscleContext::new(&setup("setup5.toml"), None).unwrap();
     let sampled = ctx.sampled_forces(51).unwrap();
-    let opts = MuscleRunOptions {
-        drive: MuscleDriveMode::Sampled(51),
-        integrator: MuscleIntegrator::Dopri5 {
-            rtol: 1e-6,
-            atol: 1e-8,
-        },
-        max_steps: 4000,
-        ..MuscleRunOptions::default()
-    };
+    let opts = sampled_51(4000);
     let md = ctx.run(&opts, Some(&sampled)).unwrap();
     let nr = md.replay.times.len();
     assert!(nr > 50, "only {nr} frames recorded");
@@ -216,19 +222,10 @@ fn a_muscle_recruited_at_zero_gets_no_input_and_no_force() {
 /// stall).
 #[test]
 fn a_slack_muscle_gets_no_force_and_setup5_ends_within_its_step_budget() {
-    use recruit::pipeline::replay::MuscleDriveMode;
     use recruit::replay::ReplayStatus;
     let ctx = MuscleContext::new(&setup("setup5.toml"), None).unwrap();
     let sampled = ctx.sampled_forces(51).unwrap();
-    let opts = MuscleRunOptions {
-        drive: MuscleDriveMode::Sampled(51),
-        integrator: MuscleIntegrator::Dopri5 {
-            rtol: 1e-6,
-            atol: 1e-8,
-        },
-        max_steps: 20_000,
-        ..MuscleRunOptions::default()
-    };
+    let opts = sampled_51(20_000);
     let md = ctx.run(&opts, Some(&sampled)).unwrap();
     assert!(
         !matches!(md.replay.status, ReplayStatus::StepLimit { .. }),
@@ -260,18 +257,10 @@ fn a_slack_muscle_gets_no_force_and_setup5_ends_within_its_step_budget() {
 /// 3.5e-4 F0 on the Gait10dof18musc swing), identical at the window's start.
 #[test]
 fn a_tabulated_drive_follows_the_exact_one() {
-    use recruit::pipeline::replay::{DRIVE_TABLE_STEP, MuscleDriveMode};
+    use recruit::pipeline::replay::DRIVE_TABLE_STEP;
     let ctx = MuscleContext::new(&setup("setup5.toml"), None).unwrap();
     let sampled = ctx.sampled_forces(51).unwrap();
-    let opts = MuscleRunOptions {
-        drive: MuscleDriveMode::Sampled(51),
-        integrator: MuscleIntegrator::Dopri5 {
-            rtol: 1e-6,
-            atol: 1e-8,
-        },
-        max_steps: 20_000,
-        ..MuscleRunOptions::default()
-    };
+    let opts = sampled_51(20_000);
     let exact = ctx.run(&opts, Some(&sampled)).unwrap();
     let tabulated = ctx
         .run(

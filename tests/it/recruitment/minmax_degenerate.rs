@@ -3,10 +3,7 @@
 //! its bounds, τ = 0 (β = 0, everything determined at once) and an overload proved by the
 //! shortcut's Farkas certificate, each against Clarabel's LP sequence (the solver of record).
 
-use nalgebra::{DMatrix, DVector};
-use recruit::recruit::{
-    Criterion, Frame, RecruitProblem, RecruitSettings, Recruiter, SolveStatus, Unknown,
-};
+use recruit::recruit::{Criterion, Frame, RecruitProblem, RecruitSettings, Recruiter, SolveStatus};
 
 fn settings(fast: bool) -> RecruitSettings {
     RecruitSettings {
@@ -21,29 +18,14 @@ fn degenerate_blocks_match_clarabel() {
     // q0..q2 coupled by four identical muscles; a muscle held at 0.3 by lo = hi and a reserve
     // on q2, another muscle on q1. Frames: feasible; τ = (0, 0, 3), balanced by the held muscle
     // alone (β = 0); overloaded.
-    let g = [0.03, -0.02, 0.01];
-    let mut unknowns: Vec<Unknown> = (0..4)
-        .map(|i| Unknown::muscle(format!("twin{i}"), 1000.0))
-        .collect();
-    unknowns.push(Unknown::muscle("held", 500.0).with_bounds(0.3, 0.3));
-    unknowns.push(Unknown::muscle("other", 800.0));
-    unknowns.push(Unknown::actuator("reserve", 10.0));
-    let mut c = DMatrix::zeros(3, unknowns.len());
-    for j in 0..4 {
-        for i in 0..3 {
-            c[(i, j)] = g[i];
-        }
-    }
-    c[(2, 4)] = 0.02;
-    c[(1, 5)] = 0.04;
-    c[(2, 6)] = 1.0;
-    let frames: Vec<Frame> = [[60.0, -30.0, 20.0], [0.0, 0.0, 3.0], [400.0, -10.0, 50.0]]
-        .iter()
+    let (unknowns, c, taus) = recruit::recruit::synthetic::degenerate_block();
+    let frames: Vec<Frame> = taus
+        .into_iter()
         .enumerate()
-        .map(|(k, t)| Frame {
+        .map(|(k, tau)| Frame {
             time: k as f64 * 0.01,
             c: c.clone(),
-            tau: DVector::from_row_slice(t),
+            tau,
         })
         .collect();
     let names = (0..3).map(|i| format!("q{i}")).collect();
