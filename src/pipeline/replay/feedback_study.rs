@@ -295,7 +295,7 @@ pub fn run_feedback_study_with(
     counts.dedup();
     // The feedforward of each sample count, tabulated once (it does not depend on the
     // feedback) unless `tabulate` is None.
-    let forces: HashMap<usize, StudyDrive> = counts
+    let drives: HashMap<usize, StudyDrive> = counts
         .par_iter()
         .map(|&n| {
             let f = ctx.sampled_forces(n)?;
@@ -313,7 +313,7 @@ pub fn run_feedback_study_with(
             Ok((n, drive))
         })
         .collect::<Result<_, PipelineError>>()?;
-    let f_study = &forces[&opts.samples];
+    let f_study = &drives[&opts.samples];
     let default_delay = opts
         .delays
         .iter()
@@ -436,7 +436,7 @@ pub fn run_feedback_study_with(
             run_with(
                 &ctx,
                 &table,
-                &forces[n],
+                &drives[n],
                 *n,
                 a,
                 *s,

@@ -148,24 +148,16 @@ impl MuscleDrive for InvertedDrive<'_> {
             let (a, a1) = (self.af[2][m], d1(&self.af, m));
             let (l, l1) = (self.l[2][m], d1(&self.l, m));
             let raw = self.raw[m];
-            if self.slack[m] {
-                // Slack: nothing to drive; overloaded if the target needs force all the same.
+            if self.slack[m] || raw.abs() < OFF_ACTIVATION {
+                // Off or slack: nothing to drive. A slack muscle (its inverse gave `raw` = 0)
+                // is overloaded if its target needs force all the same.
                 let f0 = vm.mtu().max_isometric_force;
-                out.neural[m] = 0.0;
-                out.target_force[m] = self.target[m];
-                out.target_activation[m] = 0.0;
-                out.f_int[m] = Some(0.0);
-                out.f_eff[m] = Some(0.0);
-                out.overloaded[m] = self.target[m] > OFF_ACTIVATION * f0;
-                continue;
-            }
-            if raw.abs() < OFF_ACTIVATION {
                 out.neural[m] = 0.0;
                 out.target_force[m] = self.target[m];
                 out.target_activation[m] = raw.max(0.0);
                 out.f_int[m] = Some(0.0);
                 out.f_eff[m] = Some(0.0);
-                out.overloaded[m] = false;
+                out.overloaded[m] = self.slack[m] && self.target[m] > OFF_ACTIVATION * f0;
                 continue;
             }
             let mut overloaded = !(0.0..1.0).contains(&raw);
