@@ -83,7 +83,7 @@ fn bench(c: &mut Criterion) {
 
 fn muscle_driven(c: &mut Criterion) {
     use recruit::pipeline::replay::{
-        MuscleContext, MuscleDriveMode, MuscleRunOptions, default_table,
+        DRIVE_TABLE_STEP, MuscleContext, MuscleDriveMode, MuscleRunOptions, default_table,
     };
     use recruit::replay::muscle_driven::MuscleIntegrator;
     use recruit::setup::{StrengthChoice, read_setup};
@@ -124,10 +124,30 @@ fn muscle_driven(c: &mut Criterion) {
             },
             feedback: Some(table),
             free: None,
+            tabulate: Some(DRIVE_TABLE_STEP),
             ..MuscleRunOptions::default()
         };
+        // As the study runs it: the feedforward tabulated once per sample count (its own
+        // bench), then each replay interpolates it.
+        let drive = ctx.drive_table(&opts, Some(&forces)).unwrap();
+        let run = ctx.run_with_table(&opts, &drive).unwrap();
+        eprintln!(
+            "{label}: {} accepted + {} rejected steps, {:?}",
+            run.replay.stats.accepted, run.replay.stats.rejected, run.replay.status
+        );
+        c.bench_function(&format!("{label}_drive_table"), |b| {
+            b.iter(|| black_box(ctx.drive_table(&opts, Some(&forces)).unwrap().step()))
+        });
         c.bench_function(label, |b| {
-            b.iter(|| black_box(ctx.run(&opts, Some(&forces)).unwrap().replay.metrics.max))
+            b.iter(|| {
+                black_box(
+                    ctx.run_with_table(&opts, &drive)
+                        .unwrap()
+                        .replay
+                        .metrics
+                        .max,
+                )
+            })
         });
     }
 }
