@@ -32,7 +32,7 @@ pub use solve::{
     FrameInfo, SolveResult, run_solve, run_solve_with, solve_resolved, solve_with_overrides,
 };
 pub use solve_output::{
-    Peak, SolveWriteOptions, Summary, UnsolvedFrame, solve_figures, write_solve_outputs,
+    Peak, ReactionsSummary, SolveWriteOptions, Summary, UnsolvedFrame, solve_figures, write_solve_outputs,
     write_solve_outputs_with,
 };
 pub use solve_plots::{

@@ -4,16 +4,17 @@
 use super::PipelineError;
 use super::inputs::loads_per_frame;
 use super::resolved::{ResolvedSetup, resolve_setup};
-use crate::dynamics::{ExternalLoad, Workspace, forward_kinematics, rnea};
 use crate::model::{CoordinateKind, Model};
 use crate::motion::Kinematics;
-use crate::muscle::path::{PathWorkspace, moving_point_generalized_force, path_loads};
 use crate::recruit::{Criterion, Frame, RecruitProblem, Recruiter, SolveStatus, solve_trial};
 use crate::setup::Setup;
-use crate::spatial::{Force, Vec3};
-use crate::trial::{FrameBuffer, FrameWorkspace, actuator_columns, recruitment_frame};
-use nalgebra::DMatrix;
+use crate::spatial::Vec3;
+use crate::dynamics::{ExternalLoad, Workspace};
+use crate::trial::{
+    FrameBuffer, FrameWorkspace, joint_reactions_trial, reaction_names, recruitment_frame,
+};
 use rayon::prelude::*;
+use nalgebra::DMatrix;
 use std::time::Instant;
 
 /// Per-frame solver diagnostics.
@@ -64,9 +65,14 @@ pub struct SolveResult {
     pub moment_arms: Vec<DMatrix<f64>>,
     /// Per frame diagnostics.
     pub frames: Vec<FrameInfo>,
-    /// Joint reactions, frames × (joints · 6): per joint `fx, fy, fz, mx, my, mz` of the force
-    /// the parent exerts on the child, in the child body's axes, moment about the joint centre.
+    /// Joint reactions, frames × (joints · 6): per joint `fx, fy, fz, mx, my, mz`, on the body
+    /// and in the frame the setup's `[reactions]` asks ([`Setup::reactions`]; default: the
+    /// force the parent exerts on the child, in the child body's axes, moment about the joint
+    /// centre, actuator and moving-path-point generalized forces excluded).
     pub reactions: DMatrix<f64>,
+    /// Frames × (joints · 3): the joint centre the moments are taken about, in the frame the
+    /// reactions are expressed in, m (OpenSim's `px, py, pz`).
+    pub reaction_points: DMatrix<f64>,
     /// Joints reported in `reactions` (model joint indices).
     pub reaction_joints: Vec<usize>,
     /// Largest |τ_ID − (applied muscle and actuator generalized forces)| on the balanced
@@ -228,8 +234,15 @@ fn solve_from(
         warnings.push(w);
     }
     let t1 = Instant::now();
-    let (reactions, reaction_joints, ne_residual) =
-        joint_reactions(model, &kin, &ext, &muscle_forces, &actuators, &balanced);
+    let jr = joint_reactions_trial(
+        model,
+        &kin,
+        &ext,
+        &muscle_forces,
+        &actuators,
+        &balanced,
+        &setup.reactions,
+    );
     let t_reactions = t1.elapsed().as_secs_f64();
     Ok(SolveResult {
         setup: setup.clone(),
@@ -244,9 +257,10 @@ fn solve_from(
         activities,
         actuators,
         frames,
-        reactions,
-        reaction_joints,
-        newton_euler_residual: ne_residual,
+        reactions: jr.table,
+        reaction_points: jr.points,
+        reaction_joints: jr.joints,
+        newton_euler_residual: jr.newton_euler_residual,
         timing: [
             start.elapsed().as_secs_f64(),
             t_geometry,
@@ -281,121 +295,12 @@ fn unsolved_summary(times: &[f64], frames: &[FrameInfo]) -> Option<String> {
     ))
 }
 
-/// Joint reactions: RNEA with the recruited muscle tensions applied along their paths; the
-/// force each joint transmits from parent to child, less the mobility forces of the
-/// coordinate-level generalized forces that are not structural (actuators and moving path
-/// points act along the coordinates, not through the joint's structure). Returns the table,
-/// the joints reported (all with a parent other than ground, plus the root) and the largest
-/// Newton–Euler equilibrium residual on the balanced coordinates.
-fn joint_reactions(
-    model: &Model,
-    kin: &Kinematics,
-    ext: &[Vec<ExternalLoad>],
-    forces: &DMatrix<f64>,
-    actuators: &DMatrix<f64>,
-    balanced: &[usize],
-) -> (DMatrix<f64>, Vec<usize>, f64) {
-    let nf = kin.frames();
-    let nv = model.nv();
-    let joints: Vec<usize> = (0..model.joints.len())
-        .filter(|&j| model.joints[j].dof() > 0 || model.joints[j].parent != 0)
-        .collect();
-    let rows: Vec<(Vec<f64>, f64)> = (0..nf)
-        .into_par_iter()
-        .map_init(
-            || {
-                (
-                    Workspace::new(model),
-                    PathWorkspace::new(model),
-                    DMatrix::zeros(nv, model.actuators.len()),
-                    FrameBuffer::new(nv),
-                    Vec::<ExternalLoad>::new(),
-                    vec![0.0; nv],
-                )
-            },
-            |(ws, pw, acols, fb, loads, mobility), f| {
-                if forces.row(f).iter().any(|v| !v.is_finite()) {
-                    return (vec![f64::NAN; joints.len() * 6], f64::NAN);
-                }
-                fb.load(&kin.q, &kin.u, Some(&kin.udot), f);
-                let (q, u, a) = (&fb.q, &fb.u, &fb.udot);
-                forward_kinematics(model, ws, q, u, a);
-                loads.clear();
-                loads.extend_from_slice(ext.get(f).map_or(&[][..], |v| v.as_slice()));
-                mobility.iter_mut().for_each(|m| *m = 0.0);
-                for (m, muscle) in model.muscles.iter().enumerate() {
-                    path_loads(model, ws, muscle, q, forces[(f, m)], pw, loads);
-                    moving_point_generalized_force(
-                        model,
-                        ws,
-                        muscle,
-                        q,
-                        forces[(f, m)],
-                        pw,
-                        mobility,
-                    );
-                }
-                actuator_columns(model, ws, acols);
-                for c in 0..nv {
-                    for k in 0..model.actuators.len() {
-                        mobility[c] += acols[(c, k)] * actuators[(f, k)];
-                    }
-                }
-                rnea(model, ws, q, u, a, loads);
-                // Newton–Euler check: what remains on each balanced coordinate after the
-                // applied muscle forces must be exactly the mobility forces.
-                let residual = balanced
-                    .iter()
-                    .map(|&c| (ws.tau[c] - mobility[c]).abs())
-                    .fold(0.0, f64::max);
-                let mut row = Vec::with_capacity(joints.len() * 6);
-                for &j in &joints {
-                    let joint = &model.joints[j];
-                    let js = &ws.joint[j];
-                    let mut f_child = ws.joint_force[joint.child];
-                    for (k, c) in joint.coordinates.clone().enumerate() {
-                        let s = js.subspace[k];
-                        let w2 = s.angular.norm_squared();
-                        let mob = if w2 > 1e-12 {
-                            Force::new(s.angular * (mobility[c] / w2), Vec3::zeros())
-                        } else {
-                            let v2 = s.linear.norm_squared().max(1e-300);
-                            Force::new(Vec3::zeros(), s.linear * (mobility[c] / v2))
-                        };
-                        f_child -= mob;
-                    }
-                    // About the joint centre (origin of the child-side joint frame M).
-                    let centre = joint.child_offset.translation;
-                    let moment = f_child.moment_about(&centre);
-                    row.extend([
-                        f_child.linear.x,
-                        f_child.linear.y,
-                        f_child.linear.z,
-                        moment.x,
-                        moment.y,
-                        moment.z,
-                    ]);
-                }
-                (row, residual)
-            },
-        )
-        .collect();
-    let width = joints.len() * 6;
-    let table = DMatrix::from_fn(nf, width, |f, k| rows[f].0[k]);
-    let residual = rows.iter().map(|r| r.1).fold(0.0, f64::max);
-    (table, joints, residual)
-}
-
 impl SolveResult {
-    /// Names of the reaction columns: `<joint>_<fx|fy|fz|mx|my|mz>`.
+    /// Names of the reaction columns: `<joint>_<fx|fy|fz|mx|my|mz>` with the default
+    /// `[reactions]`, else OpenSim's `<joint>_on_<body>_in_<frame>_<fx|…|mz>`
+    /// ([`crate::trial::reaction_names`]).
     pub fn reaction_names(&self) -> Vec<String> {
-        self.reaction_joints
-            .iter()
-            .flat_map(|&j| {
-                let n = &self.model.joints[j].name;
-                ["fx", "fy", "fz", "mx", "my", "mz"].map(|c| format!("{n}_{c}"))
-            })
-            .collect()
+        reaction_names(&self.model, &self.reaction_joints, &self.setup.reactions)
     }
 
     /// Resultant reaction force magnitude per reported joint, frames × joints, N.

@@ -45,6 +45,9 @@ pub struct Summary {
     /// Filter of the motion, as `[motion] filter` with its keys (e.g. `butterworth
     /// lowpass_hz=6 filter_order=4`).
     pub filter: String,
+    /// How joint reactions are reported, as `[reactions]` states it: `on` (`child` or
+    /// `parent`), `in` (`child`, `parent` or `ground`), `include_actuators`.
+    pub reactions: ReactionsSummary,
     /// Analysis window, s.
     pub window: (f64, f64),
     /// Number of samples.
@@ -88,6 +91,18 @@ pub struct Summary {
     pub recruitment_us_per_frame: f64,
     /// Warnings.
     pub warnings: Vec<String>,
+}
+
+/// `[reactions]` in `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReactionsSummary {
+    /// Body the reactions act on.
+    pub on: String,
+    /// Frame they are expressed in.
+    #[serde(rename = "in")]
+    pub expressed_in: String,
+    /// Actuator and moving-path-point generalized forces included.
+    pub include_actuators: bool,
 }
 
 /// A frame that could not be solved.
@@ -197,6 +212,11 @@ impl SolveResult {
             upper_bound: self.setup.upper_bound,
             strength: self.setup.strength.to_string(),
             filter: self.setup.filter.to_string(),
+            reactions: ReactionsSummary {
+                on: self.setup.reactions.on.to_string(),
+                expressed_in: self.setup.reactions.expressed_in.to_string(),
+                include_actuators: self.setup.reactions.include_actuators,
+            },
             window: (
                 self.kinematics.time[0],
                 self.kinematics.time[self.kinematics.frames() - 1],
@@ -385,7 +405,14 @@ pub fn solve_figures(r: &SolveResult, which: PlotMuscles) -> Vec<(String, Figure
             1,
             1,
             vec![Panel {
-                title: "resultant joint reaction force (parent on child)".into(),
+                title: match r.setup.reactions.on {
+                    crate::trial::ReactionBody::Child => {
+                        "resultant joint reaction force (parent on child)".into()
+                    }
+                    crate::trial::ReactionBody::Parent => {
+                        "resultant joint reaction force (child on parent)".into()
+                    }
+                },
                 x_label: "time (s)".into(),
                 y_label: "force (N)".into(),
                 series,
@@ -413,6 +440,7 @@ fn write_solve_tables(
     let mut all = muscles.clone();
     all.extend(acts.iter().cloned());
     let rn = r.reaction_names();
+    let reactions_description = r.setup.reactions.describe();
     let (diag_names, diag) = r.diagnostics();
     let criterion = format!(
         "criterion {}, setup {}",
@@ -509,11 +537,7 @@ fn write_solve_tables(
         dir.join("reactions.csv"),
         Job::Csv(
             table(&rn, &[4]),
-            vec![
-                "joint reactions: force (N) and moment (N m) that the parent body exerts on the child through the joint,",
-                "in the child body's axes, moment about the joint centre; recruited muscle tensions applied along their paths,",
-                "actuator and moving-path-point generalized forces excluded (they act along the coordinates)",
-            ],
+            vec![&reactions_description],
         ),
     ));
     if sto {

@@ -231,6 +231,8 @@ pub struct Setup {
     pub sto: bool,
     /// The dynamic muscle model (`[muscle_model]`).
     pub muscle_model: muscle_model::MuscleModelSettings,
+    /// How joint reactions are reported (`[reactions]`).
+    pub reactions: crate::trial::ReactionSettings,
 }
 
 /// Parses a criterion name as used in setups and on the command line: `linear`, `quadratic`,

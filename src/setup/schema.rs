@@ -35,6 +35,9 @@ pub struct SetupFile {
     /// Outputs.
     #[serde(default)]
     pub output: OutputSection,
+    /// How joint reactions are reported.
+    #[serde(default)]
+    pub reactions: ReactionsSection,
     /// The dynamic muscle model (Virtual Muscle).
     #[serde(default)]
     pub muscle_model: super::muscle_model::MuscleModelSection,
@@ -185,6 +188,20 @@ pub struct OutputSection {
     pub sto: Option<bool>,
 }
 
+/// `[reactions]`
+#[derive(Debug, Default, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReactionsSection {
+    /// Body the reaction acts on: `child` (default) or `parent`.
+    pub on: Option<String>,
+    /// Frame the reaction is expressed in: `child` (default), `parent` or `ground`.
+    #[serde(rename = "in")]
+    pub expressed_in: Option<String>,
+    /// Keep the generalized forces of coordinate actuators and moving path points in the
+    /// reaction, as OpenSim's JointReaction does (default false).
+    pub include_actuators: Option<bool>,
+}
+
 macro_rules! merge_fields {
     ($child:expr, $base:expr, $($f:ident),*) => {
         $( if $child.$f.is_none() { $child.$f = $base.$f.clone(); } )*
@@ -254,6 +271,13 @@ impl SetupFile {
             block_splitting
         );
         merge_fields!(self.output, base.output, dir, plots, sto);
+        merge_fields!(
+            self.reactions,
+            base.reactions,
+            on,
+            expressed_in,
+            include_actuators
+        );
         self.muscle_model.inherit(&base.muscle_model);
         if times && !phase {
             self.window.phase = None;

@@ -354,6 +354,26 @@ fn model(path: &Path, m: &ModelSection) -> Result<(), SetupError> {
     Ok(())
 }
 
+/// `[reactions]`: `on` and `in` are names of the joint's bodies by role.
+fn reactions(
+    path: &Path,
+    r: &super::schema::ReactionsSection,
+) -> Result<crate::trial::ReactionSettings, SetupError> {
+    let mut out = crate::trial::ReactionSettings::default();
+    if let Some(v) = &r.on {
+        out.on = v.parse().map_err(|e: crate::recruit::names::NameError| {
+            invalid(path, "reactions", "on", format!("{v:?}"), e.0)
+        })?;
+    }
+    if let Some(v) = &r.expressed_in {
+        out.expressed_in = v.parse().map_err(|e: crate::recruit::names::NameError| {
+            invalid(path, "reactions", "in", format!("{v:?}"), e.0)
+        })?;
+    }
+    out.include_actuators = r.include_actuators.unwrap_or(false);
+    Ok(out)
+}
+
 /// Checks a parsed setup file section by section into a [`Setup`].
 pub(super) fn validate(path: &Path, f: SetupFile) -> Result<Setup, SetupError> {
     let name = path
@@ -409,5 +429,6 @@ pub(super) fn validate(path: &Path, f: SetupFile) -> Result<Setup, SetupError> {
         plots: f.output.plots.unwrap_or(true),
         sto: f.output.sto.unwrap_or(true),
         muscle_model: muscle_model::validate(path, &f.muscle_model)?,
+        reactions: reactions(path, &f.reactions)?,
     })
 }

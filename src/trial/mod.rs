@@ -7,6 +7,7 @@ mod actuators;
 mod frame;
 mod inverse_dynamics;
 mod paths;
+mod reactions;
 mod recruitment;
 
 pub use actuators::actuator_columns;
@@ -14,4 +15,8 @@ pub(crate) use actuators::add_actuator_forces;
 pub use frame::FrameBuffer;
 pub use inverse_dynamics::{FrameLoads, inverse_dynamics_trial};
 pub use paths::{TrialPaths, muscle_paths_trial};
+pub use reactions::{
+    JointReactions, ReactionBody, ReactionFrame, ReactionSettings, joint_reactions_trial,
+    reaction_names,
+};
 pub use recruitment::{FrameSpec, FrameWorkspace, recruitment_frame};
