@@ -22,6 +22,7 @@
 //! | kinematics, RNEA, CRBA, forward dynamics of one state | [`dynamics`] (workspace [`dynamics::Workspace`]) |
 //! | muscle paths, moment arms, strength | [`muscle`] |
 //! | one recruitment frame (C, τ) from one instant of a trial | [`trial::recruitment_frame`] |
+//! | joint reactions of a trial from given muscle and actuator forces (on child/parent, in child/parent/ground, as OpenSim's JointReaction) | [`trial::joint_reactions_trial`] |
 //! | recruit muscles for given frames (criteria, Clarabel) | [`recruit`] ([`recruit::Recruiter`]) |
 //! | motion tables, filters, splines, gait events | [`motion`] |
 //! | integrators, forward replay, drift diagnosis | [`replay`] |

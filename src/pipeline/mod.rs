@@ -32,8 +32,8 @@ pub use solve::{
     FrameInfo, SolveResult, run_solve, run_solve_with, solve_resolved, solve_with_overrides,
 };
 pub use solve_output::{
-    Peak, ReactionsSummary, SolveWriteOptions, Summary, UnsolvedFrame, solve_figures, write_solve_outputs,
-    write_solve_outputs_with,
+    Peak, ReactionsSummary, SolveWriteOptions, Summary, UnsolvedFrame, solve_figures,
+    write_solve_outputs, write_solve_outputs_with,
 };
 pub use solve_plots::{
     MuscleQuantity, PANELS_PER_PAGE, PlotMuscles, muscle_figures, selected_muscles,

@@ -4,17 +4,17 @@
 use super::PipelineError;
 use super::inputs::loads_per_frame;
 use super::resolved::{ResolvedSetup, resolve_setup};
+use crate::dynamics::{ExternalLoad, Workspace};
 use crate::model::{CoordinateKind, Model};
 use crate::motion::Kinematics;
 use crate::recruit::{Criterion, Frame, RecruitProblem, Recruiter, SolveStatus, solve_trial};
 use crate::setup::Setup;
 use crate::spatial::Vec3;
-use crate::dynamics::{ExternalLoad, Workspace};
 use crate::trial::{
     FrameBuffer, FrameWorkspace, joint_reactions_trial, reaction_names, recruitment_frame,
 };
-use rayon::prelude::*;
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Per-frame solver diagnostics.

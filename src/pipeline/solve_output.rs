@@ -535,10 +535,7 @@ fn write_solve_tables(
     ));
     jobs.push((
         dir.join("reactions.csv"),
-        Job::Csv(
-            table(&rn, &[4]),
-            vec![&reactions_description],
-        ),
+        Job::Csv(table(&rn, &[4]), vec![&reactions_description]),
     ));
     if sto {
         jobs.push((

@@ -91,7 +91,9 @@ impl ReactionSettings {
         } else {
             "actuator and moving-path-point generalized forces excluded (they act along the coordinates)"
         };
-        format!("joint reactions: {on}, {frame}; recruited muscle tensions applied along their paths, {along}")
+        format!(
+            "joint reactions: {on}, {frame}; recruited muscle tensions applied along their paths, {along}"
+        )
     }
 }
 

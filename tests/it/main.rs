@@ -21,6 +21,7 @@ mod outputs;
 mod pipeline_id;
 mod plot_render;
 mod rajagopal;
+mod reactions;
 mod recruitment;
 mod replay;
 mod seed;

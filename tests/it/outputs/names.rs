@@ -4,6 +4,7 @@ use recruit::pipeline::PlotMuscles;
 use recruit::recruit::{Criterion, OverloadFallback, SolveStatus};
 use recruit::replay::{Cause, Derivatives, Feedback, Interpolation};
 use recruit::setup::{FilterChoice, StrengthChoice, criterion_from_name};
+use recruit::trial::{ReactionBody, ReactionFrame};
 use std::fmt::Display;
 use std::str::FromStr;
 
@@ -98,6 +99,12 @@ fn every_printed_choice_parses_back() {
     ]);
     round_trip(&Cause::ALL);
     round_trip(&[PlotMuscles::All, PlotMuscles::Top(12)]);
+    round_trip(&[ReactionBody::Child, ReactionBody::Parent]);
+    round_trip(&[
+        ReactionFrame::Child,
+        ReactionFrame::Parent,
+        ReactionFrame::Ground,
+    ]);
 }
 
 #[test]
