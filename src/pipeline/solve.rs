@@ -303,6 +303,33 @@ impl SolveResult {
         reaction_names(&self.model, &self.reaction_joints, &self.setup.reactions)
     }
 
+    /// With `[reactions]` other than the defaults: the reaction table as OpenSim's JointReaction
+    /// lays it out, per joint `<root>_fx, …, _mz` then the point `<root>_px, _py, _pz` (m, in the
+    /// chosen frame), with its column names. `None` with the defaults (the table is
+    /// [`Self::reactions`] as it is).
+    pub fn reaction_table_with_points(&self) -> Option<(Vec<String>, DMatrix<f64>)> {
+        if self.setup.reactions.is_default() {
+            return None;
+        }
+        let six = self.reaction_names();
+        let nj = self.reaction_joints.len();
+        let mut names = Vec::with_capacity(nj * 9);
+        for j in 0..nj {
+            names.extend_from_slice(&six[6 * j..6 * j + 6]);
+            let root = six[6 * j].trim_end_matches("_fx");
+            names.extend(["px", "py", "pz"].map(|c| format!("{root}_{c}")));
+        }
+        let m = DMatrix::from_fn(self.reactions.nrows(), nj * 9, |f, k| {
+            let (j, c) = (k / 9, k % 9);
+            if c < 6 {
+                self.reactions[(f, 6 * j + c)]
+            } else {
+                self.reaction_points[(f, 3 * j + c - 6)]
+            }
+        });
+        Some((names, m))
+    }
+
     /// Resultant reaction force magnitude per reported joint, frames × joints, N.
     pub fn reaction_magnitudes(&self) -> DMatrix<f64> {
         DMatrix::from_fn(

@@ -439,7 +439,13 @@ fn write_solve_tables(
     let coords: Vec<String> = r.model.coordinates.iter().map(|c| c.name.clone()).collect();
     let mut all = muscles.clone();
     all.extend(acts.iter().cloned());
-    let rn = r.reaction_names();
+    // With settings other than the defaults the reactions are written as OpenSim's
+    // JointReaction writes them: per joint fx..mz then the point px, py, pz.
+    let with_points = r.reaction_table_with_points();
+    let (rn, reactions) = match &with_points {
+        Some((names, m)) => (names.clone(), m),
+        None => (r.reaction_names(), &r.reactions),
+    };
     let reactions_description = r.setup.reactions.describe();
     let (diag_names, diag) = r.diagnostics();
     let criterion = format!(
@@ -454,7 +460,7 @@ fn write_solve_tables(
         &r.activities,
         &r.actuators,
         &r.tau,
-        &r.reactions,
+        reactions,
         &diag,
     ];
     let (time_cells, cells) = rayon::join(

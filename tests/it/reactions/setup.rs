@@ -82,6 +82,45 @@ fn on_parent_is_minus_on_child_and_frames_rotate_the_same_vector() {
 }
 
 #[test]
+fn other_choices_write_opensims_columns_with_the_point() {
+    let r = solve(&[("reactions.on", "parent"), ("reactions.in", "ground")]);
+    let out = std::env::temp_dir().join(format!("recruit-reactions-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    recruit::pipeline::write_solve_outputs(&r, &out, false, true).unwrap();
+    let text = std::fs::read_to_string(out.join("reactions.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let k = header
+        .iter()
+        .position(|h| h.starts_with("knee_r_on_") && h.ends_with("_in_ground_fx"))
+        .unwrap_or_else(|| panic!("{header:?}"));
+    let root = header[k].trim_end_matches("_fx");
+    let tail: Vec<String> = ["fy", "fz", "mx", "my", "mz", "px", "py", "pz"]
+        .iter()
+        .map(|c| format!("{root}_{c}"))
+        .collect();
+    assert_eq!(&header[k + 1..k + 9], tail.as_slice());
+    // The point is the knee centre on the femur (its parent-side joint frame), in ground.
+    let row: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let j = r
+        .reaction_joints
+        .iter()
+        .position(|&j| r.model.joints[j].name == "knee_r")
+        .unwrap();
+    for c in 0..3 {
+        assert_eq!(row[k + 6 + c], r.reaction_points[(0, 3 * j + c)]);
+    }
+    let s = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(s.contains("\"in\": \"ground\""), "{s}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
 fn bad_reaction_names_are_errors_naming_the_key() {
     for (key, value, accepted) in [
         ("reactions.on", "femur", "child, parent"),
