@@ -14,7 +14,7 @@ use recruit::feedback::{
     AfferentBank, AfferentKind, ChenPoppele, FeedbackSettings, HoukSimon, IaModel, IiModel,
     MuscleSignals, Offset, PoppeleBouwman, ReflexLoop,
 };
-use recruit::replay::integrator::{DelayIntegrator, DenseHistory, Dopri5Settings};
+use recruit::replay::integrator::{DelayIntegrator, DenseHistory, Dopri5Settings, Span};
 
 fn settings(muscles: usize) -> FeedbackSettings {
     let mut loops = Vec::new();
@@ -74,7 +74,7 @@ fn bench(c: &mut Criterion) {
             };
             let mut y = [1.0];
             integ
-                .integrate(&mut sys, 0.0, &mut y, 5.0, &history, None)
+                .integrate(&mut sys, Span::new(0.0, 5.0), &mut y, &history, None)
                 .unwrap();
             black_box(y[0])
         })

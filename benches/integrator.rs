@@ -11,7 +11,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use recruit::dynamics::{Workspace, forward_dynamics};
 use recruit::model::{Body, JointSpec, Model, ModelBuilder};
-use recruit::replay::integrator::{Dopri5, Dopri5Settings, Fallible, FixedMethod, FixedStep};
+use recruit::replay::integrator::{Dopri5, Dopri5Settings, Fallible, FixedMethod, FixedStep, Span};
 use recruit::spatial::{Mat3, Transform, Vec3};
 use std::hint::black_box;
 
@@ -61,7 +61,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("double_pendulum_dopri5_rtol1e-8_5s", |b| {
         b.iter(|| {
             let mut y = y0;
-            let out = dopri.solve(&mut sys, 0.0, &mut y, 5.0).unwrap();
+            let out = dopri.solve(&mut sys, Span::new(0.0, 5.0), &mut y).unwrap();
             black_box((y, out.stats))
         })
     });
@@ -69,7 +69,8 @@ fn bench(c: &mut Criterion) {
     c.bench_function("double_pendulum_rk4_h1ms_5s", |b| {
         b.iter(|| {
             let mut y = y0;
-            rk4.integrate(&mut sys, 0.0, &mut y, 5.0, 5000).unwrap();
+            rk4.integrate(&mut sys, Span::new(0.0, 5.0), &mut y, 5000)
+                .unwrap();
             black_box(y)
         })
     });

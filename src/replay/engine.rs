@@ -5,7 +5,7 @@ use super::error::ReplayError;
 use super::forces::ForceSource;
 use super::integrator::{
     Direction, Dopri5, Dopri5Settings, Event, FixedMethod, FixedStep, GridSampler, IntegratorError,
-    Stats, StepControl, StepView, StopReason, uniform_grid,
+    Span, Stats, StepControl, StepView, StopReason, uniform_grid,
 };
 use super::metrics::error_metrics;
 use super::reference::Reference;
@@ -480,7 +480,13 @@ impl<'m> Replay<'m> {
                         source: &mut *source,
                         history: history.as_ref(),
                     };
-                    integ.integrate(&mut system, t0, &mut y, t_end, &mut events, Some(&mut hook))
+                    integ.integrate(
+                        &mut system,
+                        Span::new(t0, t_end),
+                        &mut y,
+                        &mut events,
+                        Some(&mut hook),
+                    )
                 };
                 for (k, &t) in grid.iter().enumerate() {
                     let row = &out[k * 2 * nf..(k + 1) * 2 * nf];

@@ -7,7 +7,7 @@ use crate::common::models::double_pendulum;
 use recruit::dynamics::{Workspace, crba, forward_dynamics};
 use recruit::model::{Model, ModelBuilder};
 use recruit::replay::integrator::{
-    Direction, Dopri5, Dopri5Settings, Event, FixedMethod, FixedStep, OdeSystem, RhsError,
+    Direction, Dopri5, Dopri5Settings, Event, FixedMethod, FixedStep, OdeSystem, RhsError, Span,
     StepControl, StepView, StopReason,
 };
 use recruit::spatial::Vec3;
@@ -187,7 +187,13 @@ fn dopri5_energy_drift_within_tolerance() {
             StepControl::Continue
         };
         let out = integ
-            .integrate(&mut sys, 0.0, &mut y, t_end, &mut [], Some(&mut hook))
+            .integrate(
+                &mut sys,
+                Span::new(0.0, t_end),
+                &mut y,
+                &mut [],
+                Some(&mut hook),
+            )
             .unwrap();
         println!(
             "rtol {rtol:e}: {:?}, max energy drift {worst:.3e} J = {:.3e} of m·g·l",
@@ -246,7 +252,13 @@ fn inverted_pendulum_grows_at_the_linearised_rate() {
             .terminal(),
     ];
     let out = integ
-        .integrate(&mut sys, 0.0, &mut y, 20.0, &mut events, Some(&mut hook))
+        .integrate(
+            &mut sys,
+            Span::new(0.0, 20.0),
+            &mut y,
+            &mut events,
+            Some(&mut hook),
+        )
         .unwrap();
     assert_eq!(out.stop, StopReason::TerminalEvent { index: 0 });
     let t_pred = (bound / eps).acosh() / lambda;

@@ -4,8 +4,8 @@ use super::activation::Branch;
 use super::error::VirtualMuscleError;
 use super::mtu::{MAX_POOLS, MuscleOutputs, PoolLayout, Tendon, VirtualMuscle};
 use crate::replay::integrator::{
-    DenseStep, Dopri5, Dopri5Settings, IntegratorError, OdeSystem, RhsError, Rodas4,
-    Rodas4Settings, RodasDense, RodasStepView, RosenbrockStats, StepControl, StepView,
+    AdaptiveSettings, Dense, Dopri5, IntegratorError, OdeSystem, RhsError, Rodas4, RodasStepView,
+    RosenbrockStats, Span, StepControl, StepView,
 };
 
 /// The inputs of one musculotendon unit, sampled at common times.
@@ -71,6 +71,21 @@ pub enum Stepping {
     /// evaluation and outputs from the dense output (what the simulator did first; the
     /// reference for [`Stepping::Piecewise`]).
     Continuous,
+}
+
+impl SimulationSettings {
+    /// The integrator settings of either method: these tolerances and step limits, the
+    /// method's defaults otherwise.
+    fn adaptive<const P: u32>(&self) -> AdaptiveSettings<P>
+    where
+        AdaptiveSettings<P>: Default,
+    {
+        AdaptiveSettings {
+            h_max: self.h_max,
+            max_steps: self.max_steps,
+            ..AdaptiveSettings::with_tolerances(self.rtol, self.atol)
+        }
+    }
 }
 
 impl Default for SimulationSettings {
@@ -166,8 +181,7 @@ pub fn tendon_force(
 /// allocated once; [`MtuSimulator::run`] allocates only when `out` must grow.
 pub struct MtuSimulator {
     settings: SimulationSettings,
-    rodas: Option<Rodas4>,
-    dopri: Option<Dopri5>,
+    integrator: Integrator,
     y: Vec<f64>,
     scratch: Vec<f64>,
     dim: usize,
@@ -184,28 +198,17 @@ impl MtuSimulator {
             muscle: muscle.mtu().name.clone(),
             source,
         };
-        let (rodas, dopri) = match settings.method {
+        let integrator = match settings.method {
             Method::Rodas4 => {
-                let s = Rodas4Settings {
-                    h_max: settings.h_max,
-                    max_steps: settings.max_steps,
-                    ..Rodas4Settings::with_tolerances(settings.rtol, settings.atol)
-                };
-                (Some(Rodas4::new(n, s).map_err(wrap)?), None)
+                Integrator::Rodas4(Rodas4::new(n, settings.adaptive()).map_err(wrap)?)
             }
             Method::Dopri5 => {
-                let s = Dopri5Settings {
-                    h_max: settings.h_max,
-                    max_steps: settings.max_steps,
-                    ..Dopri5Settings::with_tolerances(settings.rtol, settings.atol)
-                };
-                (None, Some(Dopri5::new(n, s).map_err(wrap)?))
+                Integrator::Dopri5(Dopri5::new(n, settings.adaptive()).map_err(wrap)?)
             }
         };
         Ok(Self {
             settings: *settings,
-            rodas,
-            dopri,
+            integrator,
             y: vec![0.0; n],
             scratch: vec![0.0; n],
             dim: n,
@@ -288,7 +291,7 @@ impl MtuSimulator {
                             *b = Branch::of(self.y[lay.f_int], self.y[lay.f_int + 1]);
                         }
                         let piece = self.piece(&mut system, t, knot, h_next).map_err(wrap)?;
-                        add_stats(&mut out.stats, &piece.stats);
+                        out.stats += piece.stats;
                         h_next = Some(piece.h_next);
                         t = match piece.switch {
                             Some(t_switch) => {
@@ -335,28 +338,13 @@ impl MtuSimulator {
             }
             StepControl::Continue
         };
-        let stats = match (self.rodas.as_mut(), self.dopri.as_mut()) {
-            (Some(rodas), _) => {
-                rodas.set_h_init(None)?;
-                let mut hook = |v: &RodasStepView<'_>| at_step_end(v.t, &v.dense);
-                rodas
-                    .integrate(system, t0, &mut self.y, t_end, Some(&mut hook))?
-                    .stats
-            }
-            (None, Some(dopri)) => {
-                dopri.set_h_init(None)?;
-                let mut hook = |v: &StepView<'_>| at_step_end(v.t, &v.dense);
-                let o =
-                    dopri.integrate(system, t0, &mut self.y, t_end, &mut [], Some(&mut hook))?;
-                RosenbrockStats {
-                    steps: o.stats,
-                    jacobians: 0,
-                    decompositions: 0,
-                }
-            }
-            _ => unreachable!("one integrator is always built"),
-        };
-        out.stats = stats;
+        out.stats = self.integrator.integrate(
+            system,
+            Span::new(t0, t_end),
+            &mut self.y,
+            None,
+            &mut |_, t, _, dense| at_step_end(t, dense),
+        )?;
         Ok(())
     }
 
@@ -383,40 +371,19 @@ impl MtuSimulator {
             switch: None,
             h: [0.0; 2],
         };
-        let stats = match (self.rodas.as_mut(), self.dopri.as_mut()) {
-            (Some(rodas), _) => {
-                rodas.set_h_init(h_init)?;
-                let mut hook = |v: &RodasStepView<'_>| watch.step(v.t_prev, v.t, v.y, &v.dense);
-                rodas
-                    .integrate(system, t, &mut self.y, t_end, Some(&mut hook))?
-                    .stats
-            }
-            (None, Some(dopri)) => {
-                dopri.set_h_init(h_init)?;
-                let mut hook = |v: &StepView<'_>| watch.step(v.t_prev, v.t, v.y, &v.dense);
-                let o = dopri.integrate(system, t, &mut self.y, t_end, &mut [], Some(&mut hook))?;
-                RosenbrockStats {
-                    steps: o.stats,
-                    jacobians: 0,
-                    decompositions: 0,
-                }
-            }
-            _ => unreachable!("one integrator is always built"),
-        };
+        let stats = self.integrator.integrate(
+            system,
+            Span::new(t, t_end),
+            &mut self.y,
+            h_init,
+            &mut |t_prev, t, y, dense| watch.step(t_prev, t, y, dense),
+        )?;
         Ok(Piece {
             stats,
             switch: watch.switch,
             h_next: watch.h[0].max(watch.h[1]),
         })
     }
-}
-
-fn add_stats(total: &mut RosenbrockStats, piece: &RosenbrockStats) {
-    total.steps.accepted += piece.steps.accepted;
-    total.steps.rejected += piece.steps.rejected;
-    total.steps.evaluations += piece.steps.evaluations;
-    total.jacobians += piece.jacobians;
-    total.decompositions += piece.decompositions;
 }
 
 /// What one piece of a piecewise integration did.
@@ -434,21 +401,54 @@ trait DenseOutput {
     fn eval_component(&self, t: f64, i: usize) -> f64;
 }
 
-impl DenseOutput for DenseStep<'_> {
+impl<const M: usize> DenseOutput for Dense<'_, M> {
     fn eval(&self, t: f64, out: &mut [f64]) {
-        DenseStep::eval(self, t, out);
+        Dense::eval(self, t, out);
     }
     fn eval_component(&self, t: f64, i: usize) -> f64 {
-        DenseStep::eval_component(self, t, i)
+        Dense::eval_component(self, t, i)
     }
 }
 
-impl DenseOutput for RodasDense<'_> {
-    fn eval(&self, t: f64, out: &mut [f64]) {
-        RodasDense::eval(self, t, out);
-    }
-    fn eval_component(&self, t: f64, i: usize) -> f64 {
-        RodasDense::eval_component(self, t, i)
+/// A step hook of [`Integrator::integrate`]: `(t_prev, t, y(t), dense output over the step)`.
+type EndOfStep<'a> = dyn FnMut(f64, f64, &[f64], &dyn DenseOutput) -> StepControl + 'a;
+
+/// The integrator of [`SimulationSettings::method`], built once for the state dimension.
+enum Integrator {
+    Rodas4(Rodas4),
+    Dopri5(Dopri5),
+}
+
+impl Integrator {
+    /// Integrates over `span` from `y` (the final state out), `h_init` the first trial step
+    /// (`None`: the method's default), calling `hook` after each accepted step. The counters of
+    /// DOPRI5 are RODAS4's without Jacobians or decompositions.
+    fn integrate(
+        &mut self,
+        system: &mut MtuSystem<'_>,
+        span: Span,
+        y: &mut [f64],
+        h_init: Option<f64>,
+        hook: &mut EndOfStep<'_>,
+    ) -> Result<RosenbrockStats, IntegratorError> {
+        match self {
+            Integrator::Rodas4(rodas) => {
+                rodas.set_h_init(h_init)?;
+                let mut step = |v: &RodasStepView<'_>| hook(v.t_prev, v.t, v.y, &v.dense);
+                Ok(rodas.integrate(system, span, y, Some(&mut step))?.stats)
+            }
+            Integrator::Dopri5(dopri) => {
+                dopri.set_h_init(h_init)?;
+                let mut step = |v: &StepView<'_>| hook(v.t_prev, v.t, v.y, &v.dense);
+                let steps = dopri
+                    .integrate(system, span, y, &mut [], Some(&mut step))?
+                    .stats;
+                Ok(RosenbrockStats {
+                    steps,
+                    ..RosenbrockStats::default()
+                })
+            }
+        }
     }
 }
 

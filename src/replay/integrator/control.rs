@@ -2,7 +2,7 @@
 //! controller (Hairer, Nørsett & Wanner 1993, §II.4 "Automatic step size control", and the
 //! codes `DOPRI5` and `RODAS`).
 
-use super::{IntegratorError, Stats, Tolerance};
+use super::{IntegratorError, Span, Stats, Tolerance};
 
 /// Settings of the adaptive integrators: [`Dopri5Settings`](super::Dopri5Settings) is
 /// `AdaptiveSettings<5>`, [`Rodas4Settings`](super::Rodas4Settings) `AdaptiveSettings<4>`.
@@ -219,13 +219,13 @@ pub(crate) struct StepSizeController {
 }
 
 impl StepSizeController {
-    /// The controller of an integration from `t0` to `t_end`; [`StepSizeController::start`]
-    /// gives the first step.
-    pub(crate) fn new<const P: u32>(s: &AdaptiveSettings<P>, t0: f64, t_end: f64) -> Self {
+    /// The controller of an integration over `span`; [`StepSizeController::start`] gives the
+    /// first step.
+    pub(crate) fn new<const P: u32>(s: &AdaptiveSettings<P>, span: Span) -> Self {
         Self {
             h: f64::NAN,
-            h_max: s.h_max.unwrap_or(f64::INFINITY).min(t_end - t0),
-            t_end,
+            h_max: s.h_max.unwrap_or(f64::INFINITY).min(span.length()),
+            t_end: span.t_end,
             max_steps: s.max_steps,
             safety: s.safety,
             beta: s.beta,

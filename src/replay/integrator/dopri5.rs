@@ -5,7 +5,7 @@ use super::control::StepSizeController;
 use super::dense::{AcceptedStep, Dense};
 use super::tableau::*;
 use super::{
-    AdaptiveSettings, IntegratorError, OdeSystem, Stats, check_start, eval, first_non_finite,
+    AdaptiveSettings, IntegratorError, OdeSystem, Span, Stats, check_start, eval, first_non_finite,
 };
 
 /// Settings of [`Dopri5`]: the [`AdaptiveSettings`] of an error estimate of order 5, with
@@ -166,19 +166,18 @@ impl Stages for Dopri5Stages {
 }
 
 impl Dopri5 {
-    /// Integrates `y' = f(t, y)` from `(t0, y)` to `t_end` without events or hook; `y` holds the
-    /// final state on success.
+    /// Integrates `y' = f(t, y)` over `span` from `(t0, y)` without events or hook; `y` holds
+    /// the final state on success.
     pub fn solve<S: OdeSystem + ?Sized>(
         &mut self,
         system: &mut S,
-        t0: f64,
+        span: Span,
         y: &mut [f64],
-        t_end: f64,
     ) -> Result<Outcome, IntegratorError> {
-        self.integrate(system, t0, y, t_end, &mut [], None)
+        self.integrate(system, span, y, &mut [], None)
     }
 
-    /// Integrates `y' = f(t, y)` from `(t0, y)` towards `t_end`, locating `events` and calling
+    /// Integrates `y' = f(t, y)` over `span` from `(t0, y)` towards `t_end`, locating `events` and calling
     /// `hook` after every accepted step. `y` holds the state at [`Outcome::t`] on success.
     ///
     /// Errors carry the time reached: non-finite initial state or derivative, a trial step that
@@ -187,15 +186,15 @@ impl Dopri5 {
     pub fn integrate<S: OdeSystem + ?Sized>(
         &mut self,
         system: &mut S,
-        t0: f64,
+        span: Span,
         y: &mut [f64],
-        t_end: f64,
         events: &mut [Event<'_>],
         mut hook: Option<&mut StepHook<'_>>,
     ) -> Result<Outcome, IntegratorError> {
         let n = self.n;
-        check_start(y, n, t0, t_end)?;
-        let mut control = StepSizeController::new(&self.settings, t0, t_end);
+        check_start(y, n, span)?;
+        let mut control = StepSizeController::new(&self.settings, span);
+        let t0 = span.t0;
         let mut stats = Stats::default();
         let mut outcome_events = Vec::new();
 

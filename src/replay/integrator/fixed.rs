@@ -2,7 +2,7 @@
 
 use super::tableau::*;
 use super::{
-    IntegratorError, OdeSystem, Stats, check_dimension, check_interval, check_state, eval,
+    IntegratorError, OdeSystem, Span, Stats, check_dimension, check_interval, check_state, eval,
 };
 
 /// The formula a [`FixedStep`] integrator uses.
@@ -137,17 +137,17 @@ impl FixedStep {
         Ok(())
     }
 
-    /// `steps` equal steps from `(t0, y)` to `t_end`; `y` holds the final state. The last step
+    /// `steps` equal steps over `span` from `(t0, y)`; `y` holds the final state. The last step
     /// lands on `t_end` exactly (times are `t0 + k·(t_end − t0)/steps`).
     pub fn integrate<S: OdeSystem + ?Sized>(
         &mut self,
         system: &mut S,
-        t0: f64,
+        span: Span,
         y: &mut [f64],
-        t_end: f64,
         steps: usize,
     ) -> Result<Stats, IntegratorError> {
-        check_interval(t0, t_end)?;
+        check_interval(span)?;
+        let Span { t0, t_end } = span;
         if steps == 0 {
             return Err(IntegratorError::InvalidSetting {
                 field: "steps",
@@ -157,13 +157,13 @@ impl FixedStep {
         }
         check_state(y, t0)?;
         let before = self.stats;
-        let span = t_end - t0;
+        let length = span.length();
         for k in 0..steps {
-            let ta = t0 + span * (k as f64 / steps as f64);
+            let ta = t0 + length * (k as f64 / steps as f64);
             let tb = if k + 1 == steps {
                 t_end
             } else {
-                t0 + span * ((k + 1) as f64 / steps as f64)
+                t0 + length * ((k + 1) as f64 / steps as f64)
             };
             self.step(system, ta, y, tb - ta)?;
         }

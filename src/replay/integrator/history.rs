@@ -19,12 +19,11 @@
 
 use std::cell::RefCell;
 use std::collections::VecDeque;
+use std::ops::AddAssign;
 
 use super::adaptive::{Adaptive, Stages};
-#[cfg(doc)]
-use super::dopri5::Dopri5;
-use super::dopri5::{Dopri5Stages, Outcome, StepControl, StepView, StopReason};
-use super::{AdaptiveSettings, Dense, IntegratorError, OdeSystem, Stats};
+use super::dopri5::{Dopri5, Dopri5Stages, Outcome, StepControl, StepHook, StopReason};
+use super::{AcceptedStep, AdaptiveSettings, Dense, IntegratorError, OdeSystem, Span, Stats};
 
 /// One kept step: `[t_prev, t_prev + h]` and its coefficients, five per component, interleaved.
 #[derive(Clone, Debug)]
@@ -266,16 +265,16 @@ impl DelaySet {
         self.breakpoints.get(k).copied().unwrap_or(t_end)
     }
 
-    /// The method of steps from `t0` to `t_end`: one `segment(t, t_b, stopped)` call per
+    /// The method of steps over `span`: one `segment(Span::new(t, t_b), stopped)` call per
     /// interval between breakpoints, each integrating from `t` to `t_b` and returning the time
     /// reached, until `t_end` is reached or a segment sets `stopped` (by [`relay_hook`]).
     /// Returns the final time and whether a hook stopped the integration.
     pub(crate) fn method_of_steps(
         &mut self,
-        t0: f64,
-        t_end: f64,
-        mut segment: impl FnMut(f64, f64, &mut bool) -> Result<f64, IntegratorError>,
+        span: Span,
+        mut segment: impl FnMut(Span, &mut bool) -> Result<f64, IntegratorError>,
     ) -> Result<(f64, bool), IntegratorError> {
+        let Span { t0, t_end } = span;
         self.breakpoints(t0, t_end);
         let mut t = t0;
         let mut k = 0;
@@ -283,7 +282,7 @@ impl DelaySet {
             let t_b = self.segment_end(k, t_end);
             k += 1;
             let mut stopped = false;
-            t = segment(t, t_b, &mut stopped)?;
+            t = segment(Span::new(t, t_b), &mut stopped)?;
             if stopped || t_b >= t_end {
                 return Ok((t, stopped));
             }
@@ -353,38 +352,77 @@ impl<const P: u32, W: Stages> Delayed<P, W> {
     pub fn breakpoints(&mut self, t0: f64, t_end: f64) -> &[f64] {
         self.set.breakpoints(t0, t_end)
     }
-
-    /// The integrator, its delay set, for one method's `integrate`.
-    pub(super) fn parts(&mut self) -> (&mut Adaptive<P, W>, &mut DelaySet) {
-        (&mut self.inner, &mut self.set)
-    }
 }
 
-impl DelayIntegrator {
-    /// Integrates from `(t0, y)` to `t_end`, recording steps into `history` (which the system
+impl<const P: u32, W> Delayed<P, W> {
+    /// Integrates over `span` from `(t0, y)`, recording steps into `history` (which the system
     /// reads) and calling `hook` after each accepted step. The history should have been
     /// created or [`DenseHistory::reset`] at `(t0, y)`.
-    pub fn integrate<S: OdeSystem + ?Sized>(
+    pub fn integrate<const M: usize, S: OdeSystem + ?Sized>(
         &mut self,
         system: &mut S,
-        t0: f64,
+        span: Span,
         y: &mut [f64],
-        t_end: f64,
         history: &RefCell<DenseHistory>,
-        mut hook: Option<&mut dyn FnMut(&StepView<'_>) -> StepControl>,
-    ) -> Result<Outcome, IntegratorError> {
-        let mut stats = Stats::default();
-        let (inner, set) = self.parts();
-        let (t, stopped) = set.method_of_steps(t0, t_end, |t, t_b, stopped| {
-            let mut record = |view: &StepView<'_>| {
+        mut hook: Option<&mut dyn FnMut(&AcceptedStep<'_, M>) -> StepControl>,
+    ) -> Result<W::Outcome, IntegratorError>
+    where
+        W: DelayMethod<P, M>,
+    {
+        let mut counters = W::Counters::default();
+        let inner = &mut self.inner;
+        let (t, stopped) = self.set.method_of_steps(span, |segment, stopped| {
+            let mut record = |view: &AcceptedStep<'_, M>| {
                 history.borrow_mut().record(&view.dense);
                 relay_hook(hook.as_deref_mut().map(|h| h(view)), stopped)
             };
-            let out = inner.integrate(system, t, y, t_b, &mut [], Some(&mut record))?;
-            stats += out.stats;
-            Ok(out.t)
+            let (t, more) = W::segment(inner, system, segment, y, &mut record)?;
+            counters += more;
+            Ok(t)
         })?;
-        Ok(Outcome {
+        Ok(W::outcome(t, stopped, counters))
+    }
+}
+
+/// What [`Delayed`] needs of its method (DOPRI5's [`Dopri5Stages`], RODAS4's
+/// [`Rodas4Stages`](super::Rodas4Stages)), whose dense output has `M` coefficients: one
+/// segment's integration with a step hook, and the outcome of the whole integration.
+pub trait DelayMethod<const P: u32, const M: usize>: Stages + Sized {
+    /// Work counters, added over the segments.
+    type Counters: Default + AddAssign;
+    /// The result of an integration.
+    type Outcome;
+    /// Integrates one segment over `span`, calling `hook` after each accepted step; returns
+    /// the time reached and the segment's counters.
+    fn segment<S: OdeSystem + ?Sized>(
+        integrator: &mut Adaptive<P, Self>,
+        system: &mut S,
+        span: Span,
+        y: &mut [f64],
+        hook: &mut dyn FnMut(&AcceptedStep<'_, M>) -> StepControl,
+    ) -> Result<(f64, Self::Counters), IntegratorError>;
+    /// The outcome of an integration that reached `t`, stopped by the hook or not.
+    fn outcome(t: f64, stopped: bool, counters: Self::Counters) -> Self::Outcome;
+}
+
+impl DelayMethod<5, 5> for Dopri5Stages {
+    type Counters = Stats;
+    type Outcome = Outcome;
+
+    fn segment<S: OdeSystem + ?Sized>(
+        integrator: &mut Dopri5,
+        system: &mut S,
+        span: Span,
+        y: &mut [f64],
+        hook: &mut StepHook<'_>,
+    ) -> Result<(f64, Stats), IntegratorError> {
+        // No events: a segment ends at its end or where the hook stops it.
+        let out = integrator.integrate(system, span, y, &mut [], Some(hook))?;
+        Ok((out.t, out.stats))
+    }
+
+    fn outcome(t: f64, stopped: bool, stats: Stats) -> Outcome {
+        Outcome {
             t,
             stop: if stopped {
                 StopReason::Hook
@@ -393,6 +431,6 @@ impl DelayIntegrator {
             },
             events: Vec::new(),
             stats,
-        })
+        }
     }
 }

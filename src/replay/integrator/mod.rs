@@ -20,7 +20,9 @@
 //! buffer ([`OdeSystem`]), so no step allocates: every stage buffer lives in the integrator,
 //! which is built once for a state dimension and reused.
 //!
-//! Only forward integration (`t_end > t0`) is supported.
+//! Every `integrate` takes the system, the time interval ([`Span`]) and the state `y` (the
+//! initial state in, the final one out), then what is particular to the method. Only forward
+//! integration (`t_end > t0`) is supported.
 
 mod adaptive;
 mod control;
@@ -41,7 +43,7 @@ pub use dopri5::{
     StepControl, StepHook, StepView, StopReason,
 };
 pub use fixed::{FixedMethod, FixedStep};
-pub use history::{DelayIntegrator, Delayed, DenseHistory};
+pub use history::{DelayIntegrator, DelayMethod, Delayed, DenseHistory};
 pub use rodas4::{
     Rodas4, Rodas4Settings, Rodas4Stages, RodasDense, RodasHook, RodasOutcome, RodasStepView,
     RosenbrockStats,
@@ -89,6 +91,29 @@ where
 pub struct RhsError {
     /// What went wrong, for the user.
     pub message: String,
+}
+
+/// The time interval `[t0, t_end]` (s) of one integration, the argument every integrator's
+/// `integrate` shares. Only forward intervals integrate (both ends finite, `t_end > t0`);
+/// `integrate` checks that and fails with [`IntegratorError::InvalidInterval`] otherwise.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Span {
+    /// Start time, s (the time of the initial state).
+    pub t0: f64,
+    /// End time, s.
+    pub t_end: f64,
+}
+
+impl Span {
+    /// The interval from `t0` to `t_end`, s (not checked here: see [`Span`]).
+    pub const fn new(t0: f64, t_end: f64) -> Self {
+        Self { t0, t_end }
+    }
+
+    /// `t_end − t0`, s.
+    pub fn length(&self) -> f64 {
+        self.t_end - self.t0
+    }
 }
 
 /// Work counters of one integration.
@@ -267,7 +292,8 @@ pub(crate) fn check_dimension(y: &[f64], n: usize) -> Result<(), IntegratorError
 }
 
 /// The interval must be finite and forward (`t_end > t0`).
-pub(crate) fn check_interval(t0: f64, t_end: f64) -> Result<(), IntegratorError> {
+pub(crate) fn check_interval(span: Span) -> Result<(), IntegratorError> {
+    let Span { t0, t_end } = span;
     if !(t0.is_finite() && t_end.is_finite() && t_end > t0) {
         return Err(IntegratorError::InvalidInterval { t0, t_end });
     }
@@ -287,12 +313,12 @@ pub(crate) fn check_state(y: &[f64], t: f64) -> Result<(), IntegratorError> {
     Ok(())
 }
 
-/// The checks at the start of an integration from `(t0, y)` to `t_end`, in this order:
-/// [`check_dimension`], [`check_interval`], [`check_state`].
-pub(crate) fn check_start(y: &[f64], n: usize, t0: f64, t_end: f64) -> Result<(), IntegratorError> {
+/// The checks at the start of an integration from `(span.t0, y)` to `span.t_end`, in this
+/// order: [`check_dimension`], [`check_interval`], [`check_state`].
+pub(crate) fn check_start(y: &[f64], n: usize, span: Span) -> Result<(), IntegratorError> {
     check_dimension(y, n)?;
-    check_interval(t0, t_end)?;
-    check_state(y, t0)
+    check_interval(span)?;
+    check_state(y, span.t0)
 }
 
 /// Calls the system and maps a failure to [`IntegratorError::Rhs`] at time `t`.

@@ -19,7 +19,7 @@ use super::adaptive::{Adaptive, Stages};
 use super::control::StepSizeController;
 use super::dense::{AcceptedStep, Dense};
 use super::{
-    AdaptiveSettings, IntegratorError, OdeSystem, Stats, StepControl, check_start, eval,
+    AdaptiveSettings, IntegratorError, OdeSystem, Span, Stats, StepControl, check_start, eval,
     first_non_finite,
 };
 
@@ -87,6 +87,15 @@ pub struct RosenbrockStats {
     pub decompositions: usize,
 }
 
+impl std::ops::AddAssign for RosenbrockStats {
+    /// Adds the counters of a later integration (a delay system's next segment).
+    fn add_assign(&mut self, o: RosenbrockStats) {
+        self.steps += o.steps;
+        self.jacobians += o.jacobians;
+        self.decompositions += o.decompositions;
+    }
+}
+
 /// The dense output over the last accepted step `[t_prev, t_prev + h]` (3rd order): `y(t_prev +
 /// s·h) = y0 + s·(y1 − y0 + (1 − s)·(r2 + s·r3))`, coefficients `[y0, y1 − y0, r2, r3]`.
 pub type RodasDense<'a> = Dense<'a, 4>;
@@ -145,7 +154,7 @@ impl Stages for Rodas4Stages {
 }
 
 impl Rodas4 {
-    /// Integrates `y' = f(t, y)` from `(t0, y)` to `t_end`, calling `hook` after every
+    /// Integrates `y' = f(t, y)` over `span` from `(t0, y)`, calling `hook` after every
     /// accepted step (with the dense output over it). `y` holds the final state on success.
     ///
     /// Errors carry the time reached: non-finite initial state, step-size underflow (also when
@@ -154,17 +163,16 @@ impl Rodas4 {
     pub fn integrate<S: OdeSystem + ?Sized>(
         &mut self,
         system: &mut S,
-        t0: f64,
+        span: Span,
         y: &mut [f64],
-        t_end: f64,
         mut hook: Option<&mut RodasHook<'_>>,
     ) -> Result<RodasOutcome, IntegratorError> {
         let n = self.n;
-        check_start(y, n, t0, t_end)?;
-        let mut control = StepSizeController::new(&self.settings, t0, t_end);
-        control.start(self.settings.h_init.unwrap_or(1e-4 * (t_end - t0)));
+        check_start(y, n, span)?;
+        let mut control = StepSizeController::new(&self.settings, span);
+        control.start(self.settings.h_init.unwrap_or(1e-4 * span.length()));
         let mut stats = RosenbrockStats::default();
-        let mut t = t0;
+        let mut t = span.t0;
         loop {
             let trial = control.next_trial(t, &stats.steps)?;
             let (h, t_new, last) = (trial.h, trial.t_new, trial.last);

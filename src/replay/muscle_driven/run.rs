@@ -9,14 +9,51 @@ use crate::muscle::virtual_muscle::VirtualMuscle;
 use crate::replay::engine::status_from_error;
 use crate::replay::error::ReplayError;
 use crate::replay::integrator::{
-    DelayIntegrator, DelayRodas4, DenseHistory, Dopri5Settings, IntegratorError, Rodas4Settings,
-    RodasStepView, StepControl, StepView, uniform_grid,
+    AcceptedStep, AdaptiveSettings, DelayIntegrator, DelayMethod, DelayRodas4, Delayed,
+    DenseHistory, IntegratorError, Span, StepControl, uniform_grid,
 };
 use crate::replay::metrics::{crossings_from_records, error_metrics};
 use crate::replay::reference::Reference;
 use crate::replay::settings::{FreeCoordinates, ReplaySettings};
 use crate::replay::{ReplayResult, ReplayStatus, Stats};
 use nalgebra::DMatrix;
+
+/// The step limits, span and delay history of one muscle-driven integration, whichever its
+/// method.
+struct DelayRun<'r> {
+    max_steps: usize,
+    h_max: Option<f64>,
+    span: Span,
+    history: &'r RefCell<DenseHistory>,
+}
+
+impl DelayRun<'_> {
+    /// The settings of either method: these tolerances and step limits, the method's
+    /// defaults otherwise.
+    fn settings<const P: u32>(&self, rtol: f64, atol: f64) -> AdaptiveSettings<P>
+    where
+        AdaptiveSettings<P>: Default,
+    {
+        AdaptiveSettings {
+            max_steps: self.max_steps,
+            h_max: self.h_max,
+            ..AdaptiveSettings::with_tolerances(rtol, atol)
+        }
+    }
+
+    /// Integrates `system` over the span from `y` with `integrator`, calling `on_step(t,
+    /// dense output)` after each accepted step.
+    fn integrate<const P: u32, const M: usize, W: DelayMethod<P, M>>(
+        &self,
+        integrator: &mut Delayed<P, W>,
+        system: &mut MuscleSystem<'_, '_, '_>,
+        y: &mut [f64],
+        on_step: &mut dyn FnMut(f64, &dyn Fn(f64, &mut [f64])) -> StepControl,
+    ) -> Result<W::Outcome, IntegratorError> {
+        let mut hook = |v: &AcceptedStep<'_, M>| on_step(v.t, &|t, out| v.dense.eval(t, out));
+        integrator.integrate(system, self.span, y, self.history, Some(&mut hook))
+    }
+}
 
 /// The integrator of a muscle-driven replay.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -326,27 +363,21 @@ impl<'m> MuscleReplay<'m> {
             drive: &drive,
             history: &history,
         };
+        let run = DelayRun {
+            max_steps: s.max_steps,
+            h_max: max_step,
+            span: Span::new(t0, t_end),
+            history: &history,
+        };
         let result: Result<Stats, IntegratorError> = match s.integrator {
             MuscleIntegrator::Dopri5 { rtol, atol } => {
-                let settings = Dopri5Settings {
-                    max_steps: s.max_steps,
-                    h_max: max_step,
-                    ..Dopri5Settings::with_tolerances(rtol, atol)
-                };
-                let mut hook = |v: &StepView<'_>| on_step(v.t, &|t, out| v.dense.eval(t, out));
-                DelayIntegrator::new(n, settings, &delays)?
-                    .integrate(&mut system, t0, &mut y, t_end, &history, Some(&mut hook))
+                let mut integrator = DelayIntegrator::new(n, run.settings(rtol, atol), &delays)?;
+                run.integrate(&mut integrator, &mut system, &mut y, &mut on_step)
                     .map(|o| o.stats)
             }
             MuscleIntegrator::Rodas4 { rtol, atol } => {
-                let settings = Rodas4Settings {
-                    max_steps: s.max_steps,
-                    h_max: max_step,
-                    ..Rodas4Settings::with_tolerances(rtol, atol)
-                };
-                let mut hook = |v: &RodasStepView<'_>| on_step(v.t, &|t, out| v.dense.eval(t, out));
-                DelayRodas4::new(n, settings, &delays)?
-                    .integrate(&mut system, t0, &mut y, t_end, &history, Some(&mut hook))
+                let mut integrator = DelayRodas4::new(n, run.settings(rtol, atol), &delays)?;
+                run.integrate(&mut integrator, &mut system, &mut y, &mut on_step)
                     .map(|o| o.stats.steps)
             }
         };

@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use recruit::feedback::{ChenPoppele, HoukSimon, IaPowerLaw, LinearAfferent, PoppeleBouwman};
-use recruit::replay::integrator::{Dopri5, Dopri5Settings, StepView};
+use recruit::replay::integrator::{Dopri5, Dopri5Settings, Span, StepView};
 
 /// Gain and phase (rad) of the simulated steady state at `omega`: the cascade is integrated
 /// from rest under `u = sin ωt` (rtol 1e-10), and the output after `t_s` is fitted by least
@@ -35,7 +35,13 @@ fn simulated_gain_phase(aff: &LinearAfferent, omega: f64) -> (f64, f64) {
             cascade.derivative(x, (omega * t).sin(), dx);
         };
         integ
-            .integrate(&mut sys, 0.0, &mut x, t_end, &mut [], Some(&mut hook))
+            .integrate(
+                &mut sys,
+                Span::new(0.0, t_end),
+                &mut x,
+                &mut [],
+                Some(&mut hook),
+            )
             .unwrap();
     }
     let mut poles: Vec<f64> = cascade

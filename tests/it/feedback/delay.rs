@@ -2,7 +2,7 @@
 
 use std::cell::RefCell;
 
-use recruit::replay::integrator::{DelayIntegrator, DenseHistory, Dopri5Settings, StepView};
+use recruit::replay::integrator::{DelayIntegrator, DenseHistory, Dopri5Settings, Span, StepView};
 
 /// The method-of-steps solution: on `[(n − 1)τ, nτ]`,
 /// `x(t) = Σ_{j=0}^{n} (−k)^j·(t − (j − 1)τ)^j / j!`.
@@ -49,7 +49,13 @@ fn run(k: f64, tau: f64, t_end: f64, rtol: f64, samples: &[f64]) -> (Vec<(f64, f
     };
     let mut x = [1.0];
     integ
-        .integrate(&mut sys, 0.0, &mut x, t_end, &history, Some(&mut hook))
+        .integrate(
+            &mut sys,
+            Span::new(0.0, t_end),
+            &mut x,
+            &history,
+            Some(&mut hook),
+        )
         .unwrap();
     (steps, dense)
 }
@@ -75,7 +81,7 @@ fn delayed_decay_matches_the_method_of_steps() {
         dx[0] = -k * history.borrow().eval_component(t - tau, 0);
     };
     integ
-        .integrate(&mut sys, 0.0, &mut [1.0], 3.0, &history, None)
+        .integrate(&mut sys, Span::new(0.0, 3.0), &mut [1.0], &history, None)
         .unwrap();
     let mut max_der_err = 0.0f64;
     for &t in samples.iter().filter(|&&t| t < 3.0) {
@@ -152,7 +158,7 @@ fn delay_history_does_not_allocate_per_step() {
         };
         let before = crate::common::alloc::allocations();
         let out = integ
-            .integrate(&mut sys, 0.0, &mut [1.0], t_end, &history, None)
+            .integrate(&mut sys, Span::new(0.0, t_end), &mut [1.0], &history, None)
             .unwrap();
         (
             crate::common::alloc::allocations() - before,
@@ -197,7 +203,13 @@ fn delayed_decay_through_rodas4_matches_the_method_of_steps() {
         dx[0] = -k * history.borrow().eval_component(t - tau, 0);
     };
     let out = integ
-        .integrate(&mut sys, 0.0, &mut [1.0], 5.0, &history, Some(&mut hook))
+        .integrate(
+            &mut sys,
+            Span::new(0.0, 5.0),
+            &mut [1.0],
+            &history,
+            Some(&mut hook),
+        )
         .unwrap();
     assert!((out.t - 5.0).abs() < 1e-12);
     let mut max_err = 0.0f64;
@@ -242,7 +254,13 @@ fn rodas4_delay_loses_stability_at_k_tau_half_pi() {
             dx[0] = -k * history.borrow().eval_component(t - tau, 0);
         };
         integ
-            .integrate(&mut sys, 0.0, &mut [1.0], 120.0, &history, Some(&mut hook))
+            .integrate(
+                &mut sys,
+                Span::new(0.0, 120.0),
+                &mut [1.0],
+                &history,
+                Some(&mut hook),
+            )
             .unwrap();
         x
     };

@@ -4,7 +4,7 @@
 
 use crate::common::alloc::allocations;
 use recruit::replay::integrator::{
-    Dopri5, Dopri5Settings, Event, FixedMethod, FixedStep, StepControl, StepView,
+    Dopri5, Dopri5Settings, Event, FixedMethod, FixedStep, Span, StepControl, StepView,
 };
 
 fn oscillator(_t: f64, y: &[f64], d: &mut [f64]) {
@@ -30,15 +30,14 @@ fn integration_does_not_allocate() {
     let out = integ
         .integrate(
             &mut oscillator,
-            0.0,
+            Span::new(0.0, 50.0),
             &mut y,
-            50.0,
             &mut events,
             Some(&mut hook),
         )
         .unwrap();
     fixed
-        .integrate(&mut oscillator, 0.0, &mut y, 10.0, 1000)
+        .integrate(&mut oscillator, Span::new(0.0, 10.0), &mut y, 1000)
         .unwrap();
     let after = allocations();
 

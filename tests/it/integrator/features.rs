@@ -3,7 +3,7 @@
 
 use recruit::replay::integrator::{
     Direction, Dopri5, Dopri5Settings, Event, Fallible, FixedMethod, FixedStep, IntegratorError,
-    StepControl, StepView, StopReason, Tolerance,
+    Span, StepControl, StepView, StopReason, Tolerance,
 };
 use std::f64::consts::PI;
 
@@ -35,8 +35,9 @@ fn dense_output_matches_closed_form_inside_steps() {
             }
             StepControl::Continue
         };
+        let span = Span::new(0.0, 10.0);
         let out = integ
-            .integrate(&mut oscillator, 0.0, &mut y, 10.0, &mut [], Some(&mut hook))
+            .integrate(&mut oscillator, span, &mut y, &mut [], Some(&mut hook))
             .unwrap();
         println!(
             "tol {tol:e}: {} steps, grid error {max_grid:.2e}, dense error {max_dense:.2e} ({samples} samples)",
@@ -74,8 +75,9 @@ fn dense_output_is_exact_at_step_ends() {
         prev.copy_from_slice(v.y);
         StepControl::Continue
     };
+    let span = Span::new(0.0, 3.0);
     integ
-        .integrate(&mut oscillator, 0.0, &mut y, 3.0, &mut [], Some(&mut hook))
+        .integrate(&mut oscillator, span, &mut y, &mut [], Some(&mut hook))
         .unwrap();
 }
 
@@ -85,8 +87,9 @@ fn first_zero_of_cos_located_to_1e_10() {
     let mut integ = Dopri5::new(2, settings).unwrap();
     let mut y = vec![1.0, 0.0];
     let mut events = [Event::new(|_t, y: &[f64]| y[0]).terminal()];
+    let span = Span::new(0.0, 10.0);
     let out = integ
-        .integrate(&mut oscillator, 0.0, &mut y, 10.0, &mut events, None)
+        .integrate(&mut oscillator, span, &mut y, &mut events, None)
         .unwrap();
     assert_eq!(out.stop, StopReason::TerminalEvent { index: 0 });
     assert_eq!(out.events.len(), 1);
@@ -114,8 +117,9 @@ fn non_terminal_events_with_direction() {
         // A time event: t = 4.
         Event::new(|t, _y: &[f64]| t - 4.0),
     ];
+    let span = Span::new(0.0, 10.0);
     let out = integ
-        .integrate(&mut oscillator, 0.0, &mut y, 10.0, &mut events, None)
+        .integrate(&mut oscillator, span, &mut y, &mut events, None)
         .unwrap();
     assert_eq!(out.stop, StopReason::Completed);
     assert_eq!(out.t, 10.0);
@@ -155,9 +159,8 @@ fn terminal_event_keeps_earlier_events_and_drops_later_ones() {
     let out = integ
         .integrate(
             &mut |_t: f64, y: &[f64], d: &mut [f64]| d[0] = y[0],
-            0.0,
+            Span::new(0.0, 20.0),
             &mut y,
-            20.0,
             &mut events,
             None,
         )
@@ -190,8 +193,9 @@ fn hook_can_stop_and_sees_every_step() {
             StepControl::Continue
         }
     };
+    let span = Span::new(0.0, 10.0);
     let out = integ
-        .integrate(&mut oscillator, 0.0, &mut y, 10.0, &mut [], Some(&mut hook))
+        .integrate(&mut oscillator, span, &mut y, &mut [], Some(&mut hook))
         .unwrap();
     assert_eq!(out.stop, StopReason::Hook);
     assert!(out.t > 2.0 && out.t < 10.0);
@@ -216,9 +220,8 @@ fn rejected_steps_are_counted_on_a_stiff_problem() {
         let out = integ
             .solve(
                 &mut |t: f64, y: &[f64], d: &mut [f64]| d[0] = -lambda * (y[0] - t.cos()),
-                0.0,
+                Span::new(0.0, 10.0),
                 &mut y,
-                10.0,
             )
             .unwrap();
         // Closed form: y = λ/(λ² + 1) (λ cos t + sin t) − λ²/(λ² + 1) e^{−λt}.
@@ -248,8 +251,12 @@ fn reuse_gives_identical_results() {
     let mut integ = Dopri5::new(2, Dopri5Settings::default()).unwrap();
     let mut a = vec![1.0, 0.0];
     let mut b = vec![1.0, 0.0];
-    let s1 = integ.solve(&mut oscillator, 0.0, &mut a, 5.0).unwrap();
-    let s2 = integ.solve(&mut oscillator, 0.0, &mut b, 5.0).unwrap();
+    let s1 = integ
+        .solve(&mut oscillator, Span::new(0.0, 5.0), &mut a)
+        .unwrap();
+    let s2 = integ
+        .solve(&mut oscillator, Span::new(0.0, 5.0), &mut b)
+        .unwrap();
     assert_eq!(a, b);
     assert_eq!(s1.stats, s2.stats);
 }
@@ -395,13 +402,13 @@ fn bad_interval_and_state_are_errors() {
         (0.0, f64::INFINITY),
     ] {
         assert!(matches!(
-            integ.solve(&mut oscillator, t0, &mut y, t1),
+            integ.solve(&mut oscillator, Span::new(t0, t1), &mut y),
             Err(IntegratorError::InvalidInterval { .. })
         ));
     }
     let mut short = vec![1.0];
     assert!(matches!(
-        integ.solve(&mut oscillator, 0.0, &mut short, 1.0),
+        integ.solve(&mut oscillator, Span::new(0.0, 1.0), &mut short),
         Err(IntegratorError::DimensionMismatch {
             what: "y",
             expected: 2,
@@ -409,7 +416,7 @@ fn bad_interval_and_state_are_errors() {
         })
     ));
     let mut nan = vec![1.0, f64::NAN];
-    match integ.solve(&mut oscillator, 0.5, &mut nan, 1.0) {
+    match integ.solve(&mut oscillator, Span::new(0.5, 1.0), &mut nan) {
         Err(IntegratorError::NonFinite {
             what: "state",
             t,
@@ -421,12 +428,12 @@ fn bad_interval_and_state_are_errors() {
     let mut fixed = FixedStep::new(FixedMethod::Rk4, 2);
     assert!(
         fixed
-            .integrate(&mut oscillator, 0.0, &mut y, 1.0, 0)
+            .integrate(&mut oscillator, Span::new(0.0, 1.0), &mut y, 0)
             .is_err()
     );
     assert!(
         fixed
-            .integrate(&mut oscillator, 1.0, &mut y, 0.0, 4)
+            .integrate(&mut oscillator, Span::new(1.0, 0.0), &mut y, 4)
             .is_err()
     );
     assert!(fixed.step(&mut oscillator, 0.0, &mut y, f64::NAN).is_err());
@@ -439,7 +446,7 @@ fn nan_derivative_is_an_error_with_its_time() {
     let mut integ = Dopri5::new(1, Dopri5Settings::default()).unwrap();
     let mut y = vec![1.0];
     let f = |t: f64, _y: &[f64], d: &mut [f64]| d[0] = if t > 0.5 { f64::NAN } else { 1.0 };
-    match integ.solve(&mut { f }, 0.0, &mut y, 2.0) {
+    match integ.solve(&mut { f }, Span::new(0.0, 2.0), &mut y) {
         Err(e @ IntegratorError::NonFinite { t, .. }) => {
             println!("{e}");
             assert!((t - 0.5).abs() < 1e-9, "t = {t}");
@@ -450,7 +457,7 @@ fn nan_derivative_is_an_error_with_its_time() {
     let mut y = vec![1.0];
     let g = |_t: f64, _y: &[f64], d: &mut [f64]| d[0] = f64::NAN;
     assert!(matches!(
-        integ.solve(&mut { g }, 0.0, &mut y, 1.0),
+        integ.solve(&mut { g }, Span::new(0.0, 1.0), &mut y),
         Err(IntegratorError::NonFinite {
             what: "derivative",
             ..
@@ -459,7 +466,7 @@ fn nan_derivative_is_an_error_with_its_time() {
     // Fixed-step: the state becomes NaN.
     let mut fixed = FixedStep::new(FixedMethod::Dopri5, 1);
     let mut y = vec![1.0];
-    match fixed.integrate(&mut { f }, 0.0, &mut y, 2.0, 20) {
+    match fixed.integrate(&mut { f }, Span::new(0.0, 2.0), &mut y, 20) {
         Err(IntegratorError::NonFinite {
             what: "state", t, ..
         }) => assert!((t - 0.5).abs() < 1e-12, "t = {t}"),
@@ -474,9 +481,8 @@ fn finite_time_blow_up_is_an_error_near_the_singularity() {
     let mut y = vec![1.0];
     let r = integ.solve(
         &mut |_t: f64, y: &[f64], d: &mut [f64]| d[0] = y[0] * y[0],
-        0.0,
+        Span::new(0.0, 2.0),
         &mut y,
-        2.0,
     );
     match r {
         Err(
@@ -498,7 +504,7 @@ fn max_steps_and_rhs_failures_are_errors() {
     };
     let mut integ = Dopri5::new(2, settings).unwrap();
     let mut y = vec![1.0, 0.0];
-    match integ.solve(&mut oscillator, 0.0, &mut y, 100.0) {
+    match integ.solve(&mut oscillator, Span::new(0.0, 100.0), &mut y) {
         Err(IntegratorError::MaxSteps {
             t, max_steps: 10, ..
         }) => assert!(t > 0.0 && t < 100.0),
@@ -514,7 +520,7 @@ fn max_steps_and_rhs_failures_are_errors() {
             Ok(())
         }
     });
-    match integ.solve(&mut sys, 0.0, &mut y, 1.0) {
+    match integ.solve(&mut sys, Span::new(0.0, 1.0), &mut y) {
         Err(IntegratorError::Rhs { t, message }) => {
             assert!(t > 0.25 && message.contains("no force data"));
         }
@@ -528,9 +534,8 @@ fn max_steps_and_rhs_failures_are_errors() {
     assert!(matches!(
         integ.integrate(
             &mut |_t: f64, _y: &[f64], d: &mut [f64]| d[0] = 1.0,
-            0.0,
+            Span::new(0.0, 1.0),
             &mut y,
-            1.0,
             &mut events,
             None
         ),
@@ -550,8 +555,9 @@ fn h_max_is_respected() {
         assert!(v.t - v.t_prev <= 0.01 * (1.0 + 1e-12));
         StepControl::Continue
     };
+    let span = Span::new(0.0, 1.0);
     let out = integ
-        .integrate(&mut oscillator, 0.0, &mut y, 1.0, &mut [], Some(&mut hook))
+        .integrate(&mut oscillator, span, &mut y, &mut [], Some(&mut hook))
         .unwrap();
     assert!(out.stats.accepted >= 100);
 }
@@ -565,8 +571,9 @@ fn grid_sampler_reads_dense_output_at_prescribed_times() {
     let mut integ = Dopri5::new(2, Dopri5Settings::with_tolerances(1e-9, 1e-9)).unwrap();
     let mut y = vec![1.0, 0.0];
     let mut hook = |v: &StepView<'_>| sampler.on_step(v);
+    let span = Span::new(0.0, 5.0);
     integ
-        .integrate(&mut oscillator, 0.0, &mut y, 5.0, &mut [], Some(&mut hook))
+        .integrate(&mut oscillator, span, &mut y, &mut [], Some(&mut hook))
         .unwrap();
     for (k, &t) in times.iter().enumerate() {
         let (x, v) = (out[2 * k], out[2 * k + 1]);

@@ -1,7 +1,7 @@
 //! Convergence order of the fixed-step formulas and tolerance proportionality of adaptive
 //! DOPRI5, on problems with closed-form solutions.
 
-use recruit::replay::integrator::{Dopri5, Dopri5Settings, FixedMethod, FixedStep};
+use recruit::replay::integrator::{Dopri5, Dopri5Settings, FixedMethod, FixedStep, Span};
 
 /// Least-squares slope of `ln e` against `ln x`.
 fn slope(x: &[f64], e: &[f64]) -> f64 {
@@ -81,7 +81,9 @@ fn fixed_step_orders() {
             let mut integ = FixedStep::new(method, y0.len());
             for steps in [16usize, 32, 64, 128] {
                 let mut y = y0.clone();
-                let stats = integ.integrate(&mut f, 0.0, &mut y, t_end, steps).unwrap();
+                let stats = integ
+                    .integrate(&mut f, Span::new(0.0, t_end), &mut y, steps)
+                    .unwrap();
                 let per_step = if method == FixedMethod::Rk4 { 4 } else { 6 };
                 assert_eq!(stats.evaluations, per_step * steps);
                 assert_eq!(stats.accepted, steps);
@@ -119,7 +121,7 @@ fn adaptive_error_proportional_to_tolerance() {
             let mut integ =
                 Dopri5::new(y0.len(), Dopri5Settings::with_tolerances(tol, tol)).unwrap();
             let mut y = y0.clone();
-            let out = integ.solve(&mut f, 0.0, &mut y, t_end).unwrap();
+            let out = integ.solve(&mut f, Span::new(0.0, t_end), &mut y).unwrap();
             assert_eq!(out.t, t_end);
             // FSAL: one evaluation at t0, one in the starting-step estimate, six per attempt.
             assert_eq!(out.stats.evaluations, 2 + 6 * out.stats.steps());

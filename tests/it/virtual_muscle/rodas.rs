@@ -2,7 +2,7 @@
 //! stiff stability, and the step counts against Dormand–Prince on a stiff problem.
 
 use recruit::replay::integrator::{
-    Dopri5, Dopri5Settings, Rodas4, Rodas4Settings, RodasStepView, StepControl,
+    Dopri5, Dopri5Settings, Rodas4, Rodas4Settings, RodasStepView, Span, StepControl,
 };
 
 /// Prothero–Robinson: y' = λ(y − φ(t)) + φ'(t), φ = sin t, exact y = sin t for y(0) = 0 —
@@ -22,7 +22,8 @@ fn accurate_on_a_non_autonomous_problem_and_convergent_in_tolerance() {
             d[0] = y[1];
             d[1] = -y[0] + 0.0 * t;
         };
-        r.integrate(&mut osc, 0.0, &mut y, 10.0, None).unwrap();
+        r.integrate(&mut osc, Span::new(0.0, 10.0), &mut y, None)
+            .unwrap();
         let e = ((y[0] - 10f64.cos()).powi(2) + (y[1] + 10f64.sin()).powi(2)).sqrt();
         errs.push(e);
         assert!(e < 200.0 * tol, "tol {tol}: error {e}");
@@ -33,7 +34,7 @@ fn accurate_on_a_non_autonomous_problem_and_convergent_in_tolerance() {
         let mut r = Rodas4::new(1, Rodas4Settings::with_tolerances(1e-8, 1e-10)).unwrap();
         let mut y = [0.0];
         let out = r
-            .integrate(&mut prothero(lambda), 0.0, &mut y, 5.0, None)
+            .integrate(&mut prothero(lambda), Span::new(0.0, 5.0), &mut y, None)
             .unwrap();
         assert!((y[0] - 5f64.sin()).abs() < 1e-7, "λ {lambda}: {}", y[0]);
         steps.push(out.stats.steps.steps());
@@ -65,7 +66,7 @@ fn dense_output_is_third_order() {
             StepControl::Continue
         };
         let mut f = |_t: f64, y: &[f64], d: &mut [f64]| d[0] = y[0];
-        r.integrate(&mut f, 0.0, &mut y, h, Some(&mut hook))
+        r.integrate(&mut f, Span::new(0.0, h), &mut y, Some(&mut hook))
             .unwrap();
         errs.push((mid - (0.5 * h).exp()).abs());
     }
@@ -79,11 +80,13 @@ fn far_fewer_steps_than_dopri5_on_a_stiff_problem() {
     let mut r = Rodas4::new(1, Rodas4Settings::with_tolerances(1e-6, 1e-9)).unwrap();
     let mut y = [0.0];
     let ro = r
-        .integrate(&mut prothero(-1e4), 0.0, &mut y, 2.0, None)
+        .integrate(&mut prothero(-1e4), Span::new(0.0, 2.0), &mut y, None)
         .unwrap();
     let mut d = Dopri5::new(1, Dopri5Settings::with_tolerances(1e-6, 1e-9)).unwrap();
     let mut y2 = [0.0];
-    let dout = d.solve(&mut prothero(-1e4), 0.0, &mut y2, 2.0).unwrap();
+    let dout = d
+        .solve(&mut prothero(-1e4), Span::new(0.0, 2.0), &mut y2)
+        .unwrap();
     assert!((y[0] - 2f64.sin()).abs() < 1e-5 && (y2[0] - 2f64.sin()).abs() < 1e-5);
     assert!(
         dout.stats.steps() > 20 * ro.stats.steps.steps(),
