@@ -31,6 +31,10 @@
 //! 2026-12-17: min/max strict by the revised simplex on the equilibrium rows, 233 k → 171 k
 //! instructions per frame (callgrind), about 14 µs per frame (README, "Min/max strict by a
 //! revised simplex").
+//!
+//! 2026-12-17: min/max strict from the previous frame's optimal bases within a chunk, ≈ 106 k
+//! instructions per frame (≈ 179 k with every frame cold), about 8.6 µs per frame by instruction
+//! count (README, "Min/max strict: warm start from the previous frame").
 
 use std::hint::black_box;
 use std::time::Duration;

@@ -53,6 +53,13 @@ pub(crate) struct LexScratch {
     pub a: Vec<f64>,
 }
 
+impl LexScratch {
+    /// Forgets the previous frame's basis (see [`RevisedScratch::reset_warm`]).
+    pub(crate) fn reset_warm(&mut self) {
+        self.revised.reset_warm();
+    }
+}
+
 /// Solves min/max strict for `block` of `frame` (upper bounds enforced when `ub`): the revised
 /// simplex, else the dense tableau. Activities in `sc.a` when certified.
 pub(crate) fn solve(
@@ -120,6 +127,56 @@ pub(crate) struct RevisedScratch {
     z: Vec<f64>,
     det: Vec<bool>,
     phase1: bool,
+    /// The levels' optima of the last certified solve: the next frame's start.
+    warm: WarmBasis,
+    /// A level's state before its warm start.
+    saved: Saved,
+    /// The last solve was certified from the warm start.
+    pub(crate) from_warm: bool,
+}
+
+impl RevisedScratch {
+    /// Forgets the warm start (a chunk's first frame starts cold, so that a frame's result
+    /// does not depend on which frames a thread solved before).
+    pub(crate) fn reset_warm(&mut self) {
+        self.warm.valid = false;
+        self.warm.count = 0;
+    }
+}
+
+/// The optimal bases of the levels of the last certified solve, the next frame's start.
+/// Consecutive frames are close, so a level's basis is usually feasible and nearly optimal for
+/// the same level of the next frame: the first level starts there without phase 1, each later
+/// one there instead of at the previous level's optimum.
+#[derive(Debug, Default, Clone)]
+struct WarmBasis {
+    valid: bool,
+    /// The upper bounds were enforced (the overload fallback solves without them).
+    ub: bool,
+    /// One basis per level; the first `count` are set.
+    levels: Vec<LevelBasis>,
+    count: usize,
+}
+
+/// One level's optimal basis (β basic): the basis, the tied activities and where each nonbasic
+/// activity stood.
+#[derive(Debug, Default, Clone)]
+struct LevelBasis {
+    head: Vec<usize>,
+    tied: Vec<f64>,
+    /// Activity values; a nonbasic activity restarts at its bound (`at`: −1 lower, +1 upper)
+    /// or, between them (`at` = 0), at its value clamped to the new bounds.
+    x: Vec<f64>,
+    at: Vec<i8>,
+}
+
+/// The state a level's warm start changes, to go back to when that start is not feasible.
+#[derive(Debug, Default, Clone)]
+struct Saved {
+    x: Vec<f64>,
+    head: Vec<usize>,
+    pos: Vec<usize>,
+    tied: Vec<f64>,
 }
 
 fn reset<T: Clone>(v: &mut Vec<T>, len: usize, value: T) {
@@ -147,6 +204,10 @@ enum Stop {
     Tie(usize, f64),
 }
 
+/// The revised simplex of one block: from the previous frame's first-level basis when it is
+/// still feasible ([`warm_start`]), else from phase 1 (the later levels still from the previous
+/// frame's bases, [`warm_level`]); when the warm path is not certified, all cold. Every level
+/// is certified the same way whichever its start.
 fn revised(
     problem: &RecruitProblem,
     block: &Block,
@@ -155,6 +216,74 @@ fn revised(
     sc: &mut RevisedScratch,
 ) -> LexOutcome {
     sc.data.load(problem, block, frame, ub);
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    let limit = 20 * (2 * m + n + 1 + 2 * sc.data.pm.len());
+    let mut pivots = 0;
+    sc.from_warm = false;
+    // Whether the later levels may still start from the previous frame's bases: yes when only
+    // the first level's start was infeasible, no after a failure on the warm path.
+    let mut keep_levels = false;
+    if sc.warm.valid && sc.warm.ub == ub {
+        prepare(sc);
+        if warm_start(sc) {
+            let out = levels(sc, &mut pivots, limit, ub);
+            if let LexOutcome::Certified { .. } = out {
+                sc.from_warm = true;
+                return out;
+            }
+        } else {
+            keep_levels = true;
+        }
+    }
+    if !keep_levels {
+        sc.reset_warm();
+    }
+    prepare(sc);
+    // Phase 1: activities at the bound-clamped zero, artificials basic.
+    for e in 0..m {
+        let mut res = sc.data.b.tau[e];
+        for k in 0..n {
+            res -= sc.data.b.g[k * m + e] * sc.x[k];
+        }
+        sc.sigma[e] = if res < 0.0 { -1.0 } else { 1.0 };
+        let v = n + 1 + e;
+        sc.x[v] = res.abs();
+        sc.head[e] = v;
+        sc.pos[v] = e;
+    }
+    sc.phase1 = true;
+    if !run(sc, &mut pivots, limit) {
+        return LexOutcome::Failed;
+    }
+    let infeas: f64 = sc.x[n + 1..].iter().sum();
+    if infeas > 1e-9 * sc.data.b.tau_max().max(1.0) {
+        return if farkas(&sc.data, &sc.y) {
+            LexOutcome::InfeasibleCertified
+        } else {
+            LexOutcome::Infeasible
+        };
+    }
+    // Phase 2: artificials held at 0, β nonbasic at the smallest value the rows allow.
+    for v in n + 1..n + 1 + m {
+        sc.ub[v] = 0.0;
+        if sc.pos[v] == NONE {
+            sc.x[v] = 0.0;
+        }
+    }
+    sc.phase1 = false;
+    let mut beta = 0.0_f64;
+    for &(k, s) in &sc.data.pm {
+        if !sc.fixed[k] {
+            beta = beta.max(s * sc.x[k]);
+        }
+    }
+    sc.x[n] = beta;
+    levels(sc, &mut pivots, limit, ub)
+}
+
+/// Sizes every buffer for the loaded block and puts the activities at the bound-clamped zero,
+/// nonbasic, untied; the basis empty, β at 0.
+fn prepare(sc: &mut RevisedScratch) {
     let (m, n) = (sc.data.b.m, sc.data.b.n);
     let nv = n + 1 + m;
     reset(&mut sc.x, nv, 0.0);
@@ -176,6 +305,11 @@ fn revised(
     reset(&mut sc.rate, nv, 0.0);
     reset(&mut sc.z, sc.data.pm.len(), 0.0);
     reset(&mut sc.det, n, false);
+    // Sized here so that a level's warm start does not allocate.
+    reset(&mut sc.saved.x, nv, 0.0);
+    reset(&mut sc.saved.head, m, NONE);
+    reset(&mut sc.saved.pos, nv, NONE);
+    reset(&mut sc.saved.tied, n, 0.0);
     for (r, &(k, s)) in sc.data.pm.iter().enumerate() {
         if s > 0.0 {
             sc.row_p[k] = r;
@@ -183,7 +317,6 @@ fn revised(
             sc.row_m[k] = r;
         }
     }
-    // Phase 1: activities at the bound-clamped zero, artificials basic.
     for k in 0..n {
         let (lo, hi) = (sc.data.b.lo[k], sc.data.b.hi[k]);
         sc.x[k] = 0.0_f64.clamp(lo, hi);
@@ -191,49 +324,127 @@ fn revised(
         sc.ub[k] = hi;
         sc.fixed[k] = lo == hi;
     }
-    for e in 0..m {
-        let mut res = sc.data.b.tau[e];
-        for k in 0..n {
-            res -= sc.data.b.g[k * m + e] * sc.x[k];
+}
+
+/// Phase 2's start from the previous frame's first-level basis on the freshly [`prepare`]d
+/// block: artificials held at 0, then [`try_basis`]. False leaves the cold path to start from
+/// scratch.
+fn warm_start(sc: &mut RevisedScratch) -> bool {
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    for v in n + 1..n + 1 + m {
+        sc.ub[v] = 0.0;
+        sc.x[v] = 0.0;
+    }
+    sc.phase1 = false;
+    try_basis(sc, 0)
+}
+
+/// Puts the previous frame's basis of `level` in place (phase 2, the activities fixed so far
+/// kept): its tied set and basis, its nonbasic activities where they were (clamped to this
+/// frame's bounds), the basic values from this frame's data. True when that point is feasible
+/// (bounds and the free activities' min/max rows, to a tolerance far below the certificate's).
+/// On false the state is partly overwritten: the caller restores or starts cold.
+fn try_basis(sc: &mut RevisedScratch, level: usize) -> bool {
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    if level >= sc.warm.count {
+        return false;
+    }
+    let w = &sc.warm.levels[level];
+    if w.head.len() != m || w.tied.len() != n || !w.head.contains(&n) {
+        return false;
+    }
+    sc.pos.iter_mut().for_each(|p| *p = NONE);
+    for k in 0..n {
+        if sc.fixed[k] {
+            sc.tied[k] = 0.0;
+            continue;
         }
-        sc.sigma[e] = if res < 0.0 { -1.0 } else { 1.0 };
-        let v = n + 1 + e;
-        sc.x[v] = res.abs();
-        sc.head[e] = v;
-        sc.pos[v] = e;
-    }
-    sc.phase1 = true;
-    let limit = 20 * (2 * m + n + 1 + 2 * sc.data.pm.len());
-    let mut pivots = 0;
-    if !run(sc, &mut pivots, limit) {
-        return LexOutcome::Failed;
-    }
-    let infeas: f64 = sc.x[n + 1..].iter().sum();
-    if infeas > 1e-9 * sc.data.b.tau_max().max(1.0) {
-        return if farkas(&sc.data, &sc.y) {
-            LexOutcome::InfeasibleCertified
+        let s = w.tied[k];
+        let has_row = if s > 0.0 {
+            sc.row_p[k] != NONE
         } else {
-            LexOutcome::Infeasible
+            s == 0.0 || sc.row_m[k] != NONE
+        };
+        if !has_row {
+            return false;
+        }
+        sc.tied[k] = s;
+        sc.x[k] = match w.at[k] {
+            -1 => sc.lb[k],
+            1 => sc.ub[k],
+            _ => w.x[k].clamp(sc.lb[k], sc.ub[k]),
         };
     }
-    // Phase 2: artificials held at 0, β nonbasic at the smallest value the rows allow.
-    for v in n + 1..nv {
-        sc.ub[v] = 0.0;
+    for (i, &v) in w.head.iter().enumerate() {
+        if v < n && sc.fixed[v] {
+            return false;
+        }
+        sc.head[i] = v;
+        sc.pos[v] = i;
+    }
+    for v in n + 1..n + 1 + m {
         if sc.pos[v] == NONE {
             sc.x[v] = 0.0;
         }
     }
-    sc.phase1 = false;
-    let mut beta = 0.0_f64;
-    for &(k, s) in &sc.data.pm {
-        if !sc.fixed[k] {
-            beta = beta.max(s * sc.x[k]);
-        }
+    if !factor(sc) || sc.pos[n] == NONE {
+        return false;
     }
-    sc.x[n] = beta;
+    basics(sc);
+    let scale = sc.x.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    let tol = HARRIS_TOL * scale;
+    let beta = sc.x[n];
+    let inside = (0..sc.x.len()).all(|v| sc.x[v] >= sc.lb[v] - tol && sc.x[v] <= sc.ub[v] + tol);
+    let rows = (sc.data.pm.iter()).all(|&(k, s)| sc.fixed[k] || s * sc.x[k] <= beta + tol);
+    inside && rows && beta >= -tol
+}
+
+/// Tries the previous frame's basis of `level` ([`try_basis`]) from a feasible point, and goes
+/// back to that point when it is not feasible.
+fn warm_level(sc: &mut RevisedScratch, level: usize) {
+    if level >= sc.warm.count {
+        return;
+    }
+    let RevisedScratch {
+        saved,
+        x,
+        head,
+        pos,
+        tied,
+        ..
+    } = sc;
+    saved.x.clone_from(x);
+    saved.head.clone_from(head);
+    saved.pos.clone_from(pos);
+    saved.tied.clone_from(tied);
+    if !try_basis(sc, level) {
+        let RevisedScratch {
+            saved,
+            x,
+            head,
+            pos,
+            tied,
+            ..
+        } = sc;
+        x.clone_from(&saved.x);
+        head.clone_from(&saved.head);
+        pos.clone_from(&saved.pos);
+        tied.clone_from(&saved.tied);
+    }
+}
+
+/// Phase 2 from a feasible point: the level LPs to the end, each optimum certified before its
+/// determined activities are fixed; each level after the first from the previous frame's
+/// basis of that level when it is feasible ([`warm_level`]). Every level's basis is kept for
+/// the next frame (solved with upper bounds when `ub`).
+fn levels(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize, ub: bool) -> LexOutcome {
+    let n = sc.data.b.n;
     let mut levels = 0;
     while sc.fixed.iter().any(|f| !f) {
-        if !run(sc, &mut pivots, limit) {
+        if levels > 0 {
+            warm_level(sc, levels);
+        }
+        if !run(sc, pivots, limit) {
             return LexOutcome::Failed;
         }
         for (r, &(k, s)) in sc.data.pm.iter().enumerate() {
@@ -267,6 +478,7 @@ fn revised(
         ) {
             return LexOutcome::Failed;
         }
+        keep_basis(sc, ub, levels);
         levels += 1;
         for k in 0..n {
             if sc.det[k] {
@@ -277,7 +489,50 @@ fn revised(
             }
         }
     }
-    LexOutcome::Certified { levels, pivots }
+    LexOutcome::Certified {
+        levels,
+        pivots: *pivots,
+    }
+}
+
+/// Keeps the certified optimum of `level` (of a solve with upper bounds when `ub`) as the next
+/// frame's start for that level. The buffers of every possible level (at most one per
+/// activity) are sized on the first call, so that later frames do not allocate.
+fn keep_basis(sc: &mut RevisedScratch, ub: bool, level: usize) {
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    let w = &mut sc.warm;
+    if level == 0 {
+        w.valid = true;
+        w.ub = ub;
+    }
+    if w.levels.len() < n {
+        w.levels.resize_with(n, || LevelBasis {
+            head: Vec::with_capacity(m),
+            tied: Vec::with_capacity(n),
+            x: Vec::with_capacity(n),
+            at: Vec::with_capacity(n),
+        });
+    }
+    let Some(l) = w.levels.get_mut(level) else {
+        return;
+    };
+    // Levels beyond this solve's last stay from earlier frames of the chunk: still a start
+    // that is checked before use.
+    w.count = w.count.max(level + 1);
+    l.head.clone_from(&sc.head);
+    l.tied.clone_from(&sc.tied);
+    l.x.clear();
+    l.x.extend_from_slice(&sc.x[..n]);
+    l.at.clear();
+    l.at.extend((0..n).map(|k| {
+        if sc.x[k] <= sc.lb[k] {
+            -1
+        } else if sc.x[k] >= sc.ub[k] {
+            1
+        } else {
+            0
+        }
+    }));
 }
 
 /// Inverse of the `m × m` row-major `a` (destroyed) into `inv`: for `m = 3` (a leg) by the

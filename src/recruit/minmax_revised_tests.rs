@@ -81,6 +81,79 @@ fn revised_certifies_every_gait_block_as_the_tableau() {
 }
 
 #[test]
+fn warm_start_from_the_previous_frame_matches_the_cold_start_with_fewer_steps() {
+    // (trial, upper bounds, least share of warm frames in %, least step ratio cold / warm)
+    for (opt, ub, warm_pct, ratio) in [
+        (GaitOptions::default(), true, 75, 5),
+        (GaitOptions::default(), false, 75, 5),
+        (
+            GaitOptions {
+                frames: 60,
+                tau_scale: 2.5,
+                reserve_bound: Some(50.0),
+                actuator_strength: (20.0, 40.0),
+                ..Default::default()
+            },
+            true,
+            50,
+            2,
+        ),
+    ] {
+        let (p, frames) = gait_like(&opt);
+        let split = blocks::split_blocks(&p);
+        let coupled: Vec<&Block> = split
+            .blocks
+            .iter()
+            .filter(|b| b.unknowns.len() > 1)
+            .collect();
+        // One scratch per block, as the solver keeps them: warm from the previous frame, and
+        // one that forgets its basis before every frame.
+        let mut warm = vec![RevisedScratch::default(); coupled.len()];
+        let mut cold = vec![RevisedScratch::default(); coupled.len()];
+        let (mut steps_warm, mut steps_cold, mut from_warm, mut total) = (0, 0, 0, 0);
+        for f in &frames {
+            for (bi, b) in coupled.iter().enumerate() {
+                cold[bi].reset_warm();
+                let c = revised(&p, b, f, ub, &mut cold[bi]);
+                let w = revised(&p, b, f, ub, &mut warm[bi]);
+                let (
+                    LexOutcome::Certified { pivots: pc, .. },
+                    LexOutcome::Certified { pivots: pw, .. },
+                ) = (c, w)
+                else {
+                    panic!("cold {c:?}, warm {w:?} at t = {}", f.time);
+                };
+                assert!(!cold[bi].from_warm);
+                let d = (0..b.unknowns.len())
+                    .map(|k| (warm[bi].x[k] - cold[bi].x[k]).abs())
+                    .fold(0.0_f64, f64::max);
+                assert!(d < 1e-9, "warm and cold differ by {d:e} at t = {}", f.time);
+                steps_cold += pc;
+                steps_warm += pw;
+                from_warm += warm[bi].from_warm as usize;
+                total += 1;
+            }
+        }
+        println!(
+            "{opt:?} ub {ub}: {total} blocks, {from_warm} from the warm start, steps per block \
+             {:.2} cold, {:.2} warm",
+            steps_cold as f64 / total as f64,
+            steps_warm as f64 / total as f64
+        );
+        // Most frames start warm (measured: 86 %, 88 % and 62 %) with far fewer steps
+        // (measured: 11.5 -> 1.6, 11.2 -> 1.5 and 12.3 -> 4.6 per block).
+        assert!(
+            from_warm * 100 >= total * warm_pct,
+            "{from_warm} of {total} from the warm start"
+        );
+        assert!(
+            steps_warm * ratio < steps_cold,
+            "{steps_warm} warm steps, {steps_cold} cold"
+        );
+    }
+}
+
+#[test]
 fn revised_matches_the_tableau_on_random_problems() {
     let mut rng = Rng::new(7);
     let mut rs = RevisedScratch::default();

@@ -147,11 +147,13 @@ pub struct RecruitWorkspace {
 }
 
 impl RecruitWorkspace {
-    /// Forgets the fast path's previous-frame guesses (called at each chunk start so results do
-    /// not depend on which frames a thread solved before).
+    /// Forgets the fast path's previous-frame guesses and the min/max simplex's previous basis
+    /// (called at each chunk start so results do not depend on which frames a thread solved
+    /// before).
     pub fn reset_guesses(&mut self) {
         for b in &mut self.blocks {
             b.scratch.reset();
+            b.lex.reset_warm();
         }
     }
 }
