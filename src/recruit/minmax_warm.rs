@@ -1,0 +1,187 @@
+//! The warm start of the revised simplex (`minmax_revised.rs`): each level's certified optimal
+//! basis kept for the next frame of the chunk, tried there when it is still feasible. Nothing
+//! here certifies anything: every level is certified by the caller whichever its start.
+
+use super::{HARRIS_TOL, NONE, RevisedScratch, basics, factor};
+
+/// The optimal bases of the levels of the last certified solve, the next frame's start.
+/// Consecutive frames are close, so a level's basis is usually feasible and nearly optimal for
+/// the same level of the next frame: the first level starts there without phase 1, each later
+/// one there instead of at the previous level's optimum.
+#[derive(Debug, Default, Clone)]
+pub(super) struct WarmBasis {
+    pub(super) valid: bool,
+    /// The upper bounds were enforced (the overload fallback solves without them).
+    pub(super) ub: bool,
+    /// One basis per level; the first `count` are set.
+    levels: Vec<LevelBasis>,
+    pub(super) count: usize,
+}
+
+/// One level's optimal basis (β basic): the basis, the tied activities and where each nonbasic
+/// activity stood.
+#[derive(Debug, Default, Clone)]
+struct LevelBasis {
+    head: Vec<usize>,
+    tied: Vec<f64>,
+    /// Activity values; a nonbasic activity restarts at its bound (`at`: −1 lower, +1 upper)
+    /// or, between them (`at` = 0), at its value clamped to the new bounds.
+    x: Vec<f64>,
+    at: Vec<i8>,
+}
+
+/// The state a level's warm start changes, to go back to when that start is not feasible.
+#[derive(Debug, Default, Clone)]
+pub(super) struct Saved {
+    pub(super) x: Vec<f64>,
+    pub(super) head: Vec<usize>,
+    pub(super) pos: Vec<usize>,
+    pub(super) tied: Vec<f64>,
+}
+
+/// Phase 2's start from the previous frame's first-level basis on the freshly [`prepare`]d
+/// block: artificials held at 0, then [`try_basis`]. False leaves the cold path to start from
+/// scratch.
+pub(super) fn warm_start(sc: &mut RevisedScratch) -> bool {
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    for v in n + 1..n + 1 + m {
+        sc.ub[v] = 0.0;
+        sc.x[v] = 0.0;
+    }
+    sc.phase1 = false;
+    try_basis(sc, 0)
+}
+
+/// Puts the previous frame's basis of `level` in place (phase 2, the activities fixed so far
+/// kept): its tied set and basis, its nonbasic activities where they were (clamped to this
+/// frame's bounds), the basic values from this frame's data. True when that point is feasible
+/// (bounds and the free activities' min/max rows, to a tolerance far below the certificate's).
+/// On false the state is partly overwritten: the caller restores or starts cold.
+fn try_basis(sc: &mut RevisedScratch, level: usize) -> bool {
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    if level >= sc.warm.count {
+        return false;
+    }
+    let w = &sc.warm.levels[level];
+    if w.head.len() != m || w.tied.len() != n || !w.head.contains(&n) {
+        return false;
+    }
+    sc.pos.iter_mut().for_each(|p| *p = NONE);
+    for k in 0..n {
+        if sc.fixed[k] {
+            sc.tied[k] = 0.0;
+            continue;
+        }
+        let s = w.tied[k];
+        let has_row = if s > 0.0 {
+            sc.row_p[k] != NONE
+        } else {
+            s == 0.0 || sc.row_m[k] != NONE
+        };
+        if !has_row {
+            return false;
+        }
+        sc.tied[k] = s;
+        sc.x[k] = match w.at[k] {
+            -1 => sc.lb[k],
+            1 => sc.ub[k],
+            _ => w.x[k].clamp(sc.lb[k], sc.ub[k]),
+        };
+    }
+    for (i, &v) in w.head.iter().enumerate() {
+        if v < n && sc.fixed[v] {
+            return false;
+        }
+        sc.head[i] = v;
+        sc.pos[v] = i;
+    }
+    for v in n + 1..n + 1 + m {
+        if sc.pos[v] == NONE {
+            sc.x[v] = 0.0;
+        }
+    }
+    if !factor(sc) || sc.pos[n] == NONE {
+        return false;
+    }
+    basics(sc);
+    let scale = sc.x.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    let tol = HARRIS_TOL * scale;
+    let beta = sc.x[n];
+    let inside = (0..sc.x.len()).all(|v| sc.x[v] >= sc.lb[v] - tol && sc.x[v] <= sc.ub[v] + tol);
+    let rows = (sc.data.pm.iter()).all(|&(k, s)| sc.fixed[k] || s * sc.x[k] <= beta + tol);
+    inside && rows && beta >= -tol
+}
+
+/// Tries the previous frame's basis of `level` ([`try_basis`]) from a feasible point, and goes
+/// back to that point when it is not feasible.
+pub(super) fn warm_level(sc: &mut RevisedScratch, level: usize) {
+    if level >= sc.warm.count {
+        return;
+    }
+    let RevisedScratch {
+        saved,
+        x,
+        head,
+        pos,
+        tied,
+        ..
+    } = sc;
+    saved.x.clone_from(x);
+    saved.head.clone_from(head);
+    saved.pos.clone_from(pos);
+    saved.tied.clone_from(tied);
+    if !try_basis(sc, level) {
+        let RevisedScratch {
+            saved,
+            x,
+            head,
+            pos,
+            tied,
+            ..
+        } = sc;
+        x.clone_from(&saved.x);
+        head.clone_from(&saved.head);
+        pos.clone_from(&saved.pos);
+        tied.clone_from(&saved.tied);
+    }
+}
+
+/// Keeps the certified optimum of `level` (of a solve with upper bounds when `ub`) as the next
+/// frame's start for that level. The buffers of every possible level (at most one per
+/// activity) are sized on the first call, so that later frames do not allocate.
+pub(super) fn keep_basis(sc: &mut RevisedScratch, ub: bool, level: usize) {
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    let w = &mut sc.warm;
+    if level == 0 {
+        w.valid = true;
+        w.ub = ub;
+    }
+    if w.levels.len() < n {
+        w.levels.resize_with(n, || LevelBasis {
+            head: Vec::with_capacity(m),
+            tied: Vec::with_capacity(n),
+            x: Vec::with_capacity(n),
+            at: Vec::with_capacity(n),
+        });
+    }
+    let Some(l) = w.levels.get_mut(level) else {
+        return;
+    };
+    // Levels beyond this solve's last stay from earlier frames of the chunk: still a start
+    // that is checked before use.
+    w.count = w.count.max(level + 1);
+    l.head.clone_from(&sc.head);
+    l.tied.clone_from(&sc.tied);
+    l.x.clear();
+    l.x.extend_from_slice(&sc.x[..n]);
+    l.at.clear();
+    l.at.extend((0..n).map(|k| {
+        if sc.x[k] <= sc.lb[k] {
+            -1
+        } else if sc.x[k] >= sc.ub[k] {
+            1
+        } else {
+            0
+        }
+    }));
+}
