@@ -36,11 +36,10 @@ fn certified(o: LexOutcome) -> bool {
     matches!(o, LexOutcome::Certified { .. })
 }
 
-#[test]
-fn revised_certifies_every_gait_block_as_the_tableau() {
-    let mut rs = RevisedScratch::default();
-    let mut ts = SimplexScratch::default();
-    for (opt, ub) in [
+/// The gait trials (with upper bounds or not): the default, without upper bounds, and a heavily
+/// loaded variant with strong actuators and bounded reserves.
+fn gait_trials() -> [(GaitOptions, bool); 3] {
+    [
         (GaitOptions::default(), true),
         (GaitOptions::default(), false),
         (
@@ -53,7 +52,14 @@ fn revised_certifies_every_gait_block_as_the_tableau() {
             },
             true,
         ),
-    ] {
+    ]
+}
+
+#[test]
+fn revised_certifies_every_gait_block_as_the_tableau() {
+    let mut rs = RevisedScratch::default();
+    let mut ts = SimplexScratch::default();
+    for (opt, ub) in gait_trials() {
         let (p, frames) = gait_like(&opt);
         let split = blocks::split_blocks(&p);
         let (mut total, mut pivots) = (0, 0);
@@ -82,23 +88,9 @@ fn revised_certifies_every_gait_block_as_the_tableau() {
 
 #[test]
 fn warm_start_from_the_previous_frame_matches_the_cold_start_with_fewer_steps() {
-    // (trial, upper bounds, least share of warm frames in %, least step ratio cold / warm)
-    for (opt, ub, warm_pct, ratio) in [
-        (GaitOptions::default(), true, 75, 5),
-        (GaitOptions::default(), false, 75, 5),
-        (
-            GaitOptions {
-                frames: 60,
-                tau_scale: 2.5,
-                reserve_bound: Some(50.0),
-                actuator_strength: (20.0, 40.0),
-                ..Default::default()
-            },
-            true,
-            50,
-            2,
-        ),
-    ] {
+    // Least share of warm frames in % and least step ratio cold / warm, per trial.
+    for ((opt, ub), (warm_pct, ratio)) in gait_trials().into_iter().zip([(75, 5), (75, 5), (50, 2)])
+    {
         let (p, frames) = gait_like(&opt);
         let split = blocks::split_blocks(&p);
         let coupled: Vec<&Block> = split

@@ -118,31 +118,29 @@ pub(super) fn warm_level(sc: &mut RevisedScratch, level: usize) {
     if level >= sc.warm.count {
         return;
     }
-    let RevisedScratch {
-        saved,
-        x,
-        head,
-        pos,
-        tied,
-        ..
-    } = sc;
-    saved.x.clone_from(x);
-    saved.head.clone_from(head);
-    saved.pos.clone_from(pos);
-    saved.tied.clone_from(tied);
+    let mut saved = std::mem::take(&mut sc.saved);
+    saved.store(sc);
     if !try_basis(sc, level) {
-        let RevisedScratch {
-            saved,
-            x,
-            head,
-            pos,
-            tied,
-            ..
-        } = sc;
-        x.clone_from(&saved.x);
-        head.clone_from(&saved.head);
-        pos.clone_from(&saved.pos);
-        tied.clone_from(&saved.tied);
+        saved.restore(sc);
+    }
+    sc.saved = saved;
+}
+
+impl Saved {
+    /// Copies what [`try_basis`] changes (no allocation once sized by the caller's `prepare`).
+    fn store(&mut self, sc: &RevisedScratch) {
+        self.x.clone_from(&sc.x);
+        self.head.clone_from(&sc.head);
+        self.pos.clone_from(&sc.pos);
+        self.tied.clone_from(&sc.tied);
+    }
+
+    /// Puts the stored state back.
+    fn restore(&self, sc: &mut RevisedScratch) {
+        sc.x.clone_from(&self.x);
+        sc.head.clone_from(&self.head);
+        sc.pos.clone_from(&self.pos);
+        sc.tied.clone_from(&self.tied);
     }
 }
 

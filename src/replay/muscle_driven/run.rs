@@ -18,6 +18,10 @@ use crate::replay::settings::{FreeCoordinates, ReplaySettings};
 use crate::replay::{ReplayResult, ReplayStatus, Stats};
 use nalgebra::DMatrix;
 
+/// The step hook of [`DelayRun::integrate`]: the end of an accepted step and its dense output
+/// `(t, y(t) into out)`.
+type OnStep<'a> = dyn FnMut(f64, &dyn Fn(f64, &mut [f64])) -> StepControl + 'a;
+
 /// The step limits, span and delay history of one muscle-driven integration, whichever its
 /// method.
 struct DelayRun<'r> {
@@ -48,7 +52,7 @@ impl DelayRun<'_> {
         integrator: &mut Delayed<P, W>,
         system: &mut MuscleSystem<'_, '_, '_>,
         y: &mut [f64],
-        on_step: &mut dyn FnMut(f64, &dyn Fn(f64, &mut [f64])) -> StepControl,
+        on_step: &mut OnStep<'_>,
     ) -> Result<W::Outcome, IntegratorError> {
         let mut hook = |v: &AcceptedStep<'_, M>| on_step(v.t, &|t, out| v.dense.eval(t, out));
         integrator.integrate(system, self.span, y, self.history, Some(&mut hook))
