@@ -31,6 +31,7 @@ use super::blocks::Block;
 use super::minmax_certificate::{LexData, certify_level, farkas};
 use super::minmax_simplex::{self, LexOutcome, SimplexScratch};
 use super::problem::{Frame, RecruitProblem};
+use warm::{Saved, WarmBasis, keep_basis, warm_level, warm_start};
 
 /// Largest block (equilibrium rows) solved by the revised simplex; larger blocks go to the
 /// tableau directly (the basis is inverted densely at every step, `O(m³)`).
@@ -51,6 +52,13 @@ pub(crate) struct LexScratch {
     pub(crate) by_tableau: bool,
     /// Result: the block's activities.
     pub a: Vec<f64>,
+}
+
+impl LexScratch {
+    /// Forgets the previous frame's basis (see [`RevisedScratch::reset_warm`]).
+    pub(crate) fn reset_warm(&mut self) {
+        self.revised.reset_warm();
+    }
 }
 
 /// Solves min/max strict for `block` of `frame` (upper bounds enforced when `ub`): the revised
@@ -120,6 +128,21 @@ pub(crate) struct RevisedScratch {
     z: Vec<f64>,
     det: Vec<bool>,
     phase1: bool,
+    /// The levels' optima of the last certified solve: the next frame's start.
+    warm: WarmBasis,
+    /// A level's state before its warm start.
+    saved: Saved,
+    /// The last solve was certified from the warm start.
+    pub(crate) from_warm: bool,
+}
+
+impl RevisedScratch {
+    /// Forgets the warm start (a chunk's first frame starts cold, so that a frame's result
+    /// does not depend on which frames a thread solved before).
+    pub(crate) fn reset_warm(&mut self) {
+        self.warm.valid = false;
+        self.warm.count = 0;
+    }
 }
 
 fn reset<T: Clone>(v: &mut Vec<T>, len: usize, value: T) {
@@ -147,6 +170,10 @@ enum Stop {
     Tie(usize, f64),
 }
 
+/// The revised simplex of one block: from the previous frame's first-level basis when it is
+/// still feasible ([`warm_start`](warm::warm_start)), else from phase 1 (the later levels still from the previous
+/// frame's bases, [`warm_level`](warm::warm_level)); when the warm path is not certified, all cold. Every level
+/// is certified the same way whichever its start.
 fn revised(
     problem: &RecruitProblem,
     block: &Block,
@@ -155,6 +182,74 @@ fn revised(
     sc: &mut RevisedScratch,
 ) -> LexOutcome {
     sc.data.load(problem, block, frame, ub);
+    let (m, n) = (sc.data.b.m, sc.data.b.n);
+    let limit = 20 * (2 * m + n + 1 + 2 * sc.data.pm.len());
+    let mut pivots = 0;
+    sc.from_warm = false;
+    // Whether the later levels may still start from the previous frame's bases: yes when only
+    // the first level's start was infeasible, no after a failure on the warm path.
+    let mut keep_levels = false;
+    if sc.warm.valid && sc.warm.ub == ub {
+        prepare(sc);
+        if warm_start(sc) {
+            let out = levels(sc, &mut pivots, limit, ub);
+            if let LexOutcome::Certified { .. } = out {
+                sc.from_warm = true;
+                return out;
+            }
+        } else {
+            keep_levels = true;
+        }
+    }
+    if !keep_levels {
+        sc.reset_warm();
+    }
+    prepare(sc);
+    // Phase 1: activities at the bound-clamped zero, artificials basic.
+    for e in 0..m {
+        let mut res = sc.data.b.tau[e];
+        for k in 0..n {
+            res -= sc.data.b.g[k * m + e] * sc.x[k];
+        }
+        sc.sigma[e] = if res < 0.0 { -1.0 } else { 1.0 };
+        let v = n + 1 + e;
+        sc.x[v] = res.abs();
+        sc.head[e] = v;
+        sc.pos[v] = e;
+    }
+    sc.phase1 = true;
+    if !run(sc, &mut pivots, limit) {
+        return LexOutcome::Failed;
+    }
+    let infeas: f64 = sc.x[n + 1..].iter().sum();
+    if infeas > 1e-9 * sc.data.b.tau_max().max(1.0) {
+        return if farkas(&sc.data, &sc.y) {
+            LexOutcome::InfeasibleCertified
+        } else {
+            LexOutcome::Infeasible
+        };
+    }
+    // Phase 2: artificials held at 0, β nonbasic at the smallest value the rows allow.
+    for v in n + 1..n + 1 + m {
+        sc.ub[v] = 0.0;
+        if sc.pos[v] == NONE {
+            sc.x[v] = 0.0;
+        }
+    }
+    sc.phase1 = false;
+    let mut beta = 0.0_f64;
+    for &(k, s) in &sc.data.pm {
+        if !sc.fixed[k] {
+            beta = beta.max(s * sc.x[k]);
+        }
+    }
+    sc.x[n] = beta;
+    levels(sc, &mut pivots, limit, ub)
+}
+
+/// Sizes every buffer for the loaded block and puts the activities at the bound-clamped zero,
+/// nonbasic, untied; the basis empty, β at 0.
+fn prepare(sc: &mut RevisedScratch) {
     let (m, n) = (sc.data.b.m, sc.data.b.n);
     let nv = n + 1 + m;
     reset(&mut sc.x, nv, 0.0);
@@ -176,6 +271,11 @@ fn revised(
     reset(&mut sc.rate, nv, 0.0);
     reset(&mut sc.z, sc.data.pm.len(), 0.0);
     reset(&mut sc.det, n, false);
+    // Sized here so that a level's warm start does not allocate.
+    reset(&mut sc.saved.x, nv, 0.0);
+    reset(&mut sc.saved.head, m, NONE);
+    reset(&mut sc.saved.pos, nv, NONE);
+    reset(&mut sc.saved.tied, n, 0.0);
     for (r, &(k, s)) in sc.data.pm.iter().enumerate() {
         if s > 0.0 {
             sc.row_p[k] = r;
@@ -183,7 +283,6 @@ fn revised(
             sc.row_m[k] = r;
         }
     }
-    // Phase 1: activities at the bound-clamped zero, artificials basic.
     for k in 0..n {
         let (lo, hi) = (sc.data.b.lo[k], sc.data.b.hi[k]);
         sc.x[k] = 0.0_f64.clamp(lo, hi);
@@ -191,49 +290,20 @@ fn revised(
         sc.ub[k] = hi;
         sc.fixed[k] = lo == hi;
     }
-    for e in 0..m {
-        let mut res = sc.data.b.tau[e];
-        for k in 0..n {
-            res -= sc.data.b.g[k * m + e] * sc.x[k];
-        }
-        sc.sigma[e] = if res < 0.0 { -1.0 } else { 1.0 };
-        let v = n + 1 + e;
-        sc.x[v] = res.abs();
-        sc.head[e] = v;
-        sc.pos[v] = e;
-    }
-    sc.phase1 = true;
-    let limit = 20 * (2 * m + n + 1 + 2 * sc.data.pm.len());
-    let mut pivots = 0;
-    if !run(sc, &mut pivots, limit) {
-        return LexOutcome::Failed;
-    }
-    let infeas: f64 = sc.x[n + 1..].iter().sum();
-    if infeas > 1e-9 * sc.data.b.tau_max().max(1.0) {
-        return if farkas(&sc.data, &sc.y) {
-            LexOutcome::InfeasibleCertified
-        } else {
-            LexOutcome::Infeasible
-        };
-    }
-    // Phase 2: artificials held at 0, β nonbasic at the smallest value the rows allow.
-    for v in n + 1..nv {
-        sc.ub[v] = 0.0;
-        if sc.pos[v] == NONE {
-            sc.x[v] = 0.0;
-        }
-    }
-    sc.phase1 = false;
-    let mut beta = 0.0_f64;
-    for &(k, s) in &sc.data.pm {
-        if !sc.fixed[k] {
-            beta = beta.max(s * sc.x[k]);
-        }
-    }
-    sc.x[n] = beta;
+}
+
+/// Phase 2 from a feasible point: the level LPs to the end, each optimum certified before its
+/// determined activities are fixed; each level after the first from the previous frame's
+/// basis of that level when it is feasible ([`warm_level`](warm::warm_level)). Every level's basis is kept for
+/// the next frame (solved with upper bounds when `ub`).
+fn levels(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize, ub: bool) -> LexOutcome {
+    let n = sc.data.b.n;
     let mut levels = 0;
     while sc.fixed.iter().any(|f| !f) {
-        if !run(sc, &mut pivots, limit) {
+        if levels > 0 {
+            warm_level(sc, levels);
+        }
+        if !run(sc, pivots, limit) {
             return LexOutcome::Failed;
         }
         for (r, &(k, s)) in sc.data.pm.iter().enumerate() {
@@ -267,6 +337,7 @@ fn revised(
         ) {
             return LexOutcome::Failed;
         }
+        keep_basis(sc, ub, levels);
         levels += 1;
         for k in 0..n {
             if sc.det[k] {
@@ -277,7 +348,10 @@ fn revised(
             }
         }
     }
-    LexOutcome::Certified { levels, pivots }
+    LexOutcome::Certified {
+        levels,
+        pivots: *pivots,
+    }
 }
 
 /// Inverse of the `m × m` row-major `a` (destroyed) into `inv`: for `m = 3` (a leg) by the
@@ -706,6 +780,9 @@ fn run(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
         degenerate = if step <= 0.0 { degenerate + 1 } else { 0 };
     }
 }
+
+#[path = "minmax_warm.rs"]
+mod warm;
 
 #[cfg(test)]
 #[path = "minmax_revised_tests.rs"]

@@ -36,11 +36,10 @@ fn certified(o: LexOutcome) -> bool {
     matches!(o, LexOutcome::Certified { .. })
 }
 
-#[test]
-fn revised_certifies_every_gait_block_as_the_tableau() {
-    let mut rs = RevisedScratch::default();
-    let mut ts = SimplexScratch::default();
-    for (opt, ub) in [
+/// The gait trials (with upper bounds or not): the default, without upper bounds, and a heavily
+/// loaded variant with strong actuators and bounded reserves.
+fn gait_trials() -> [(GaitOptions, bool); 3] {
+    [
         (GaitOptions::default(), true),
         (GaitOptions::default(), false),
         (
@@ -53,7 +52,14 @@ fn revised_certifies_every_gait_block_as_the_tableau() {
             },
             true,
         ),
-    ] {
+    ]
+}
+
+#[test]
+fn revised_certifies_every_gait_block_as_the_tableau() {
+    let mut rs = RevisedScratch::default();
+    let mut ts = SimplexScratch::default();
+    for (opt, ub) in gait_trials() {
         let (p, frames) = gait_like(&opt);
         let split = blocks::split_blocks(&p);
         let (mut total, mut pivots) = (0, 0);
@@ -76,6 +82,65 @@ fn revised_certifies_every_gait_block_as_the_tableau() {
         println!(
             "{opt:?} ub {ub}: {total} blocks, {:.1} revised steps per block",
             pivots as f64 / total as f64
+        );
+    }
+}
+
+#[test]
+fn warm_start_from_the_previous_frame_matches_the_cold_start_with_fewer_steps() {
+    // Least share of warm frames in % and least step ratio cold / warm, per trial.
+    for ((opt, ub), (warm_pct, ratio)) in gait_trials().into_iter().zip([(75, 5), (75, 5), (50, 2)])
+    {
+        let (p, frames) = gait_like(&opt);
+        let split = blocks::split_blocks(&p);
+        let coupled: Vec<&Block> = split
+            .blocks
+            .iter()
+            .filter(|b| b.unknowns.len() > 1)
+            .collect();
+        // One scratch per block, as the solver keeps them: warm from the previous frame, and
+        // one that forgets its basis before every frame.
+        let mut warm = vec![RevisedScratch::default(); coupled.len()];
+        let mut cold = vec![RevisedScratch::default(); coupled.len()];
+        let (mut steps_warm, mut steps_cold, mut from_warm, mut total) = (0, 0, 0, 0);
+        for f in &frames {
+            for (bi, b) in coupled.iter().enumerate() {
+                cold[bi].reset_warm();
+                let c = revised(&p, b, f, ub, &mut cold[bi]);
+                let w = revised(&p, b, f, ub, &mut warm[bi]);
+                let (
+                    LexOutcome::Certified { pivots: pc, .. },
+                    LexOutcome::Certified { pivots: pw, .. },
+                ) = (c, w)
+                else {
+                    panic!("cold {c:?}, warm {w:?} at t = {}", f.time);
+                };
+                assert!(!cold[bi].from_warm);
+                let d = (0..b.unknowns.len())
+                    .map(|k| (warm[bi].x[k] - cold[bi].x[k]).abs())
+                    .fold(0.0_f64, f64::max);
+                assert!(d < 1e-9, "warm and cold differ by {d:e} at t = {}", f.time);
+                steps_cold += pc;
+                steps_warm += pw;
+                from_warm += warm[bi].from_warm as usize;
+                total += 1;
+            }
+        }
+        println!(
+            "{opt:?} ub {ub}: {total} blocks, {from_warm} from the warm start, steps per block \
+             {:.2} cold, {:.2} warm",
+            steps_cold as f64 / total as f64,
+            steps_warm as f64 / total as f64
+        );
+        // Most frames start warm (measured: 86 %, 88 % and 62 %) with far fewer steps
+        // (measured: 11.5 -> 1.6, 11.2 -> 1.5 and 12.3 -> 4.6 per block).
+        assert!(
+            from_warm * 100 >= total * warm_pct,
+            "{from_warm} of {total} from the warm start"
+        );
+        assert!(
+            steps_warm * ratio < steps_cold,
+            "{steps_warm} warm steps, {steps_cold} cold"
         );
     }
 }
