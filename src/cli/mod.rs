@@ -187,6 +187,11 @@ pub(crate) struct OverrideArgs {
     /// Override [window] side: right or left.
     #[arg(long, value_name = "SIDE")]
     side: Option<String>,
+    /// Override [recruitment] strength: constant, virtual-muscle, hill, opensim (each muscle's
+    /// own OpenSim curves, rigid tendon, as OpenSim SO with use_muscle_physiology) or
+    /// opensim-as-released (the same with OpenSim 4.6's pennation slips).
+    #[arg(long, value_name = "NAME")]
+    strength: Option<String>,
     /// Override any setup key in dotted form, e.g. --set recruitment.criterion=linear,
     /// --set window.samples=101, --set motion.columns.knee_angle_r.sign=-1. The value is read
     /// as in the file (TOML; bare words are strings). Repeatable; applied after the options
@@ -230,6 +235,10 @@ impl OverrideArgs {
         }
         if let Some(s) = &self.side {
             v.push(Override::new("window.side", s.clone(), "--side"));
+        }
+        if let Some(s) = &self.strength {
+            let quoted = toml::Value::String(s.clone()).to_string();
+            v.push(Override::new("recruitment.strength", quoted, "--strength"));
         }
         for a in &self.set {
             v.push(Override::parse_assignment(a, "--set")?);

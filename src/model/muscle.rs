@@ -1,6 +1,7 @@
 //! Muscles: their path geometry and their parameters.
 
 use super::function::Function;
+use crate::muscle::opensim::OpensimCurves;
 use crate::spatial::Vec3;
 
 /// A point of a muscle path, fixed on a body unless it is conditional or moving.
@@ -73,6 +74,9 @@ pub struct Muscle {
     pub max_control: f64,
     /// Which model family the parameters came from.
     pub model_kind: MuscleModelKind,
+    /// The OpenSim class's own active force–length and force–velocity curves (for the
+    /// `opensim` strength; [`OpensimCurves::None`] for seed models).
+    pub curves: OpensimCurves,
     /// Named alternative paths (e.g. the seed's Table C.3 points), selectable by setups.
     pub alternative_paths: Vec<(String, Vec<PathPoint>)>,
 }

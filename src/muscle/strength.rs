@@ -2,7 +2,7 @@
 //! activation at a given musculotendon length and lengthening speed.
 //!
 //! Recruitment (AnyBody's min/max criterion) divides each muscle force by its strength, so the
-//! strength model decides how geometry and speed limit a muscle. Three choices
+//! strength model decides how geometry and speed limit a muscle. Four choices
 //! ([`StrengthModel`]):
 //!
 //! - [`StrengthModel::Constant`]: `N = F0`. This is what the seed's AnyBody runs used ("the simple
@@ -16,6 +16,10 @@
 //!     "This project" column, [`VirtualMuscleCurves`]), or
 //!   - the simple Hill forms (seed eq. 3.2 parabola and eq. 3.3 hyperbola with
 //!     `a/F0 = b/vmax = 0.25`, [`HillCurves`]).
+//! - [`StrengthModel::OpenSim`]: each muscle's own OpenSim curves (Millard2012, Thelen2003,
+//!   DeGrooteFregly2016) with a rigid tendon, pennation at constant thickness and no passive
+//!   force, as OpenSim's Static Optimization with `use_muscle_physiology = true`
+//!   ([`crate::muscle::opensim`]).
 //!
 //! **Velocity sign:** fibre and musculotendon velocities are *lengthening* velocities: `V > 0`
 //! lengthens, `V ≤ 0` shortens (the seed's eq. 4.15 convention, in which `V_max < 0`).
@@ -221,6 +225,8 @@ impl PassiveElastic {
     }
 }
 
+use super::opensim::{OpensimConvention, OpensimCurves, OpensimMuscle, opensim_strength};
+
 /// How muscle strength is computed. Default: [`StrengthModel::Constant`], the seed's AnyBody
 /// "simple muscle".
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -235,6 +241,13 @@ pub enum StrengthModel {
         /// Optional passive element (off: `None`).
         passive: Option<PassiveElastic>,
     },
+    /// Each muscle's own OpenSim curves with a rigid tendon and no passive force, as OpenSim's
+    /// Static Optimization computes strength with `use_muscle_physiology = true`
+    /// ([`crate::muscle::opensim`]).
+    OpenSim {
+        /// Corrected formula (default) or OpenSim 4.6's as released.
+        convention: OpensimConvention,
+    },
 }
 
 /// The muscle parameters a strength evaluation needs (SI).
@@ -246,8 +259,13 @@ pub struct MuscleParameters {
     pub optimal_fiber_length: f64,
     /// Rigid tendon length L_T, m.
     pub tendon_length: f64,
-    /// Constant pennation angle α, rad.
+    /// Constant pennation angle α, rad (for [`StrengthModel::OpenSim`]: the angle at the
+    /// optimal fibre length, the fibre keeping its thickness).
     pub pennation_angle: f64,
+    /// Maximum contraction velocity, Lo/s (only [`StrengthModel::OpenSim`] uses it).
+    pub max_contraction_velocity: f64,
+    /// The muscle's OpenSim curves (only [`StrengthModel::OpenSim`] uses them).
+    pub curves: OpensimCurves,
 }
 
 impl MuscleParameters {
@@ -258,6 +276,8 @@ impl MuscleParameters {
             optimal_fiber_length: m.optimal_fiber_length,
             tendon_length: m.tendon_slack_length,
             pennation_angle: m.pennation_angle,
+            max_contraction_velocity: m.max_contraction_velocity,
+            curves: m.curves,
         }
     }
 }
@@ -315,6 +335,32 @@ pub fn strength(model: &StrengthModel, p: &MuscleParameters, length: f64, speed:
                 passive,
                 fiber_length: l,
                 fiber_velocity: v,
+            }
+        }
+        StrengthModel::OpenSim { convention } => {
+            let m = OpensimMuscle {
+                max_isometric_force: p.max_isometric_force,
+                optimal_fiber_length: p.optimal_fiber_length,
+                tendon_slack_length: p.tendon_length,
+                pennation_at_optimal: p.pennation_angle,
+                max_contraction_velocity: p.max_contraction_velocity,
+                curves: &p.curves,
+            };
+            match opensim_strength(&m, *convention, length, speed) {
+                Some(s) => Strength {
+                    strength: s.strength,
+                    passive: 0.0,
+                    fiber_length: s.fiber_length,
+                    fiber_velocity: s.fiber_velocity,
+                },
+                // Refused before a trial starts (a muscle without OpenSim curves); F0 if
+                // called directly.
+                None => Strength {
+                    strength: p.max_isometric_force,
+                    passive: 0.0,
+                    fiber_length: f64::NAN,
+                    fiber_velocity: f64::NAN,
+                },
             }
         }
     }
@@ -391,6 +437,8 @@ mod tests {
             optimal_fiber_length: 0.1,
             tendon_length: 0.3,
             pennation_angle: alpha,
+            max_contraction_velocity: 10.0,
+            curves: OpensimCurves::None,
         }
     }
 

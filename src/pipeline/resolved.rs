@@ -12,6 +12,7 @@ use crate::motion::{
     ColumnMap, ColumnMapping, FilterSettings, OpenSimSettings, PhaseKind, Processing, Unit,
     gait_events, read_table, select_phase,
 };
+use crate::muscle::opensim::OpensimCurves;
 use crate::muscle::strength::{
     Curves, HillCurves, MuscleParameters, PassiveElastic, StrengthModel, VirtualMuscleCurves,
 };
@@ -143,6 +144,22 @@ pub fn resolve_setup(setup: &Setup) -> Result<ResolvedSetup, PipelineError> {
         )));
     }
     let balanced = balanced_coordinates(setup, &model)?;
+    if let StrengthChoice::OpenSim(_) = setup.strength {
+        let generic: Vec<&str> = model
+            .muscles
+            .iter()
+            .filter(|m| m.curves == OpensimCurves::None)
+            .map(|m| m.name.as_str())
+            .collect();
+        if !generic.is_empty() {
+            return Err(input(format!(
+                "{}: [recruitment] strength = \"{}\" uses each muscle's OpenSim curves, and these muscles have none (not read from an .osim Millard2012EquilibriumMuscle, Thelen2003Muscle or DeGrooteFregly2016Muscle): {}; choose another strength",
+                setup.path.display(),
+                setup.strength,
+                generic.join(", ")
+            )));
+        }
+    }
     let params = model
         .muscles
         .iter()
@@ -369,6 +386,7 @@ pub fn strength_model(setup: &Setup) -> StrengthModel {
             curves: Curves::Hill(HillCurves::default()),
             passive,
         },
+        StrengthChoice::OpenSim(convention) => StrengthModel::OpenSim { convention },
     }
 }
 

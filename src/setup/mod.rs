@@ -155,6 +155,10 @@ pub enum StrengthChoice {
     VirtualMuscle,
     /// Rigid tendon with the simple Hill curves (seed eqs. 3.2–3.3).
     Hill,
+    /// Each muscle's own OpenSim curves, rigid tendon, no passive force (OpenSim SO with
+    /// `use_muscle_physiology = true`): `opensim`, or `opensim-as-released` for OpenSim 4.6's
+    /// pennation slips ([`crate::muscle::opensim::OpensimConvention`]).
+    OpenSim(crate::muscle::opensim::OpensimConvention),
 }
 
 /// Where the external loads come from.

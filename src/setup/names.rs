@@ -2,17 +2,21 @@
 //! accepts. Parameters use the setup's key names (`butterworth lowpass_hz=6 filter_order=4`).
 
 use super::{FilterChoice, StrengthChoice};
+use crate::muscle::opensim::OpensimConvention;
 use crate::recruit::names::{NameError, split_spec, take_params};
 use std::fmt;
 use std::str::FromStr;
 
 impl fmt::Display for StrengthChoice {
-    /// `constant`, `virtual-muscle` or `hill`, as `[recruitment] strength`.
+    /// `constant`, `virtual-muscle`, `hill`, `opensim` or `opensim-as-released`, as
+    /// `[recruitment] strength`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
             StrengthChoice::Constant => "constant",
             StrengthChoice::VirtualMuscle => "virtual-muscle",
             StrengthChoice::Hill => "hill",
+            StrengthChoice::OpenSim(OpensimConvention::Corrected) => "opensim",
+            StrengthChoice::OpenSim(OpensimConvention::AsReleased) => "opensim-as-released",
         })
     }
 }
@@ -24,8 +28,10 @@ impl FromStr for StrengthChoice {
             "constant" => Ok(StrengthChoice::Constant),
             "virtual-muscle" => Ok(StrengthChoice::VirtualMuscle),
             "hill" => Ok(StrengthChoice::Hill),
+            "opensim" => Ok(StrengthChoice::OpenSim(OpensimConvention::Corrected)),
+            "opensim-as-released" => Ok(StrengthChoice::OpenSim(OpensimConvention::AsReleased)),
             _ => Err(NameError(format!(
-                "strength '{s}' is not one of constant, virtual-muscle, hill"
+                "strength '{s}' is not one of constant, virtual-muscle, hill, opensim, opensim-as-released"
             ))),
         }
     }

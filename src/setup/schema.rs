@@ -156,7 +156,8 @@ pub struct RecruitmentSection {
     /// Scope of the overload fallback: `block` (only the infeasible independent block falls
     /// back to min/max; default) or `frame` (the whole frame, as AnyBody).
     pub overload: Option<String>,
-    /// `constant` (F0), `virtual-muscle` or `hill` (rigid-tendon force–length–velocity).
+    /// `constant` (F0), `virtual-muscle` or `hill` (rigid-tendon force–length–velocity), or
+    /// `opensim` / `opensim-as-released` (each muscle's own OpenSim curves).
     pub strength: Option<String>,
     /// Add passive fibre force as a known force (with the force–length–velocity strengths).
     pub passive: Option<bool>,

@@ -325,6 +325,15 @@ fn recruitment(path: &Path, r: &RecruitmentSection) -> Result<Recruitment, Setup
             "the passive element needs a fibre-length model: set strength = \"virtual-muscle\" or \"hill\"",
         ));
     }
+    if passive.is_some() && matches!(strength, StrengthChoice::OpenSim(_)) {
+        return Err(invalid(
+            path,
+            "recruitment",
+            "passive",
+            true,
+            "strength = \"opensim\" has no passive force (as OpenSim's Static Optimization): set passive = false, or strength = \"virtual-muscle\" or \"hill\" for the seed's passive element",
+        ));
+    }
     if r.coordinates.is_some() && r.exclude_coordinates.is_some() {
         return Err(invalid(
             path,

@@ -160,6 +160,7 @@ impl Reader<'_> {
             min_control: m.min_control.unwrap_or(0.0),
             max_control: m.max_control.unwrap_or(1.0),
             model_kind: MuscleModelKind::Generic,
+            curves: Default::default(),
             alternative_paths: Vec::new(),
         };
         Ok((

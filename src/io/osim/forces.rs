@@ -240,6 +240,7 @@ fn read_muscle(
         min_control,
         max_control,
         model_kind,
+        curves: super::muscle_curves::read_muscle_curves(ctx, node, model_kind)?,
         alternative_paths: Vec::new(),
     };
     let path_node = child(node, "GeometryPath")

@@ -49,6 +49,7 @@ mod forces;
 mod frames;
 mod functions;
 mod joints;
+mod muscle_curves;
 mod wraps;
 mod xml;
 

@@ -118,6 +118,7 @@ pub fn generic_muscle(
             min_control: 0.0,
             max_control: 1.0,
             model_kind: MuscleModelKind::Generic,
+            curves: Default::default(),
             alternative_paths: vec![],
         },
         path,

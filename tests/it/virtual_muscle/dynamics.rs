@@ -267,6 +267,8 @@ fn isometric_steady_state_is_the_static_strength_times_af() {
                         optimal_fiber_length: 0.1,
                         tendon_length: 0.2,
                         pennation_angle: 0.0,
+                        max_contraction_velocity: 10.0,
+                        curves: Default::default(),
                     },
                     0.2 + 0.1 * l,
                     0.0,
