@@ -285,7 +285,8 @@ impl MuscleParameters {
 /// Result of a strength evaluation.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Strength {
-    /// Force along the musculotendon path at full activation, active part only, N (≥ 0).
+    /// Force along the musculotendon path at full activation, active part only, N (≥ 0; may
+    /// be negative only for [`StrengthModel::OpenSim`] as released, as OpenSim's).
     pub strength: f64,
     /// Passive force along the path, N (0 unless a passive element is configured).
     pub passive: f64,

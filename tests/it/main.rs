@@ -16,6 +16,7 @@ mod hostile;
 mod integrator;
 mod motion;
 mod opensim_static_optimization;
+mod opensim_strength;
 mod osim;
 mod outputs;
 mod pipeline_id;

@@ -151,7 +151,8 @@ pub struct OpensimMuscle<'a> {
 /// What [`opensim_strength`] finds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OpensimStrength {
-    /// Force along the path at full activation, N (≥ 0).
+    /// Force along the path at full activation, N (≥ 0 except as released, see
+    /// [`opensim_strength`]).
     pub strength: f64,
     /// Fibre length / Lo.
     pub fiber_length: f64,
@@ -161,8 +162,16 @@ pub struct OpensimStrength {
 
 /// OpenSim's `calcInextensibleTendonActiveFiberForce(s, 1)` of a muscle at path length
 /// `length` (m) and lengthening speed `speed` (m/s), under `convention`. `None` for a muscle
-/// without OpenSim curves. A negative value (DeGrooteFregly's force–velocity curve beyond
-/// −vmax) is clamped to 0.
+/// without OpenSim curves.
+///
+/// Where OpenSim's value is negative (a force–velocity curve that goes below 0 beyond −vmax:
+/// Millard's undamped model, whose end slopes OpenSim makes positive, and DeGrooteFregly's) or
+/// comes from a slack tendon (DeGrooteFregly with `L_MT < L_T`: OpenSim mirrors the fibre and
+/// reports a force), [`OpensimConvention::Corrected`] gives 0: a rigid tendon that is not
+/// taut, or a fibre shortening faster than vmax, transmits nothing.
+/// [`OpensimConvention::AsReleased`] keeps OpenSim's value, negative included (SO then lets
+/// the muscle push), except a NaN (DeGrooteFregly with no pennation at exactly `L_MT = L_T`),
+/// which becomes 0.
 pub fn opensim_strength(
     m: &OpensimMuscle<'_>,
     convention: OpensimConvention,
@@ -174,7 +183,12 @@ pub fn opensim_strength(
     let f0 = m.max_isometric_force;
     let lts = m.tendon_slack_length;
     let out = |force: f64, l: f64, v: f64| OpensimStrength {
-        strength: if force > 0.0 { force } else { 0.0 },
+        strength: match convention {
+            OpensimConvention::Corrected if force > 0.0 => force,
+            OpensimConvention::Corrected => 0.0,
+            OpensimConvention::AsReleased if force.is_nan() => 0.0,
+            OpensimConvention::AsReleased => force,
+        },
         fiber_length: l / lo,
         fiber_velocity: v / lo,
     };
@@ -232,6 +246,8 @@ pub fn opensim_strength(
                 * c.active_force_length(l / lo)
                 * DeGrooteFreglyCurves::force_velocity(v / (lo * vmax));
             let force = match convention {
+                // A slack rigid tendon transmits nothing (OpenSim mirrors the fibre instead).
+                OpensimConvention::Corrected if along <= 0.0 => 0.0,
                 OpensimConvention::Corrected => active * cos,
                 OpensimConvention::AsReleased => active,
             };

@@ -1,5 +1,6 @@
 //! Every name recruit prints parses back to the same value.
 
+use recruit::muscle::opensim::OpensimConvention;
 use recruit::pipeline::PlotMuscles;
 use recruit::recruit::{Criterion, OverloadFallback, SolveStatus};
 use recruit::replay::{Cause, Derivatives, Feedback, Interpolation};
@@ -76,7 +77,13 @@ fn every_printed_choice_parses_back() {
         StrengthChoice::Constant,
         StrengthChoice::VirtualMuscle,
         StrengthChoice::Hill,
+        StrengthChoice::OpenSim(OpensimConvention::Corrected),
+        StrengthChoice::OpenSim(OpensimConvention::AsReleased),
     ]);
+    assert_eq!(
+        "opensim".parse::<StrengthChoice>(),
+        Ok(StrengthChoice::OpenSim(OpensimConvention::Corrected))
+    );
     round_trip(&[
         FilterChoice::None,
         FilterChoice::Butterworth {
