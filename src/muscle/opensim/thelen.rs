@@ -109,7 +109,11 @@ impl ThelenCurves {
             }
             iterations += 1;
         }
-        (err.abs() < 1e-6).then(|| (fm / (a * fal)).max(0.0))
+        if err.abs() < 1e-6 {
+            Some((fm / (a * fal)).max(0.0))
+        } else {
+            None
+        }
     }
 }
 

@@ -158,13 +158,14 @@ fn strengths_of_the_straight_muscles_are_the_ones_static_optimization_used() {
         "Rajagopal strength vs SO's force/activation: 38 straight muscles worst {e:.2e} F0 ({at}); 42 wrapping muscles worst {ew:.2e} F0 ({atw})"
     );
     // Straight paths: lengths and speeds are OpenSim's to the files' digits (the .sto keeps 10
-    // digits and a ≥ 0.01). Wrapping paths are not asserted: their speeds are recruit's dL/dt,
-    // not OpenSim's (README "Strength as OpenSim computes it").
+    // digits and a ≥ 0.01). Wrapping paths are not asserted: recruit evaluates them at its own
+    // wrapped length and dL/dt, which differ from OpenSim's (README "Strength as OpenSim
+    // computes it").
     assert!(e < 1e-6, "{e:e} of F0: {at}");
 }
 
 #[test]
-#[ignore = "known gap, README \"Static Optimization on Rajagopal\": measured gaslat_l 23.4 %, gasmed_l 13.9 %, gasmed_r 7.5 % of peak, 19 muscles over 1 % (with constant strength the same test is at 25 %); the wrapping muscles' strengths also differ from SO's (up to 0.18 F0, gasmed_l at 0.84 s) because their lengthening speeds are recruit's dL/dt"]
+#[ignore = "known gap, README \"Static Optimization on Rajagopal\": measured gaslat_l 23.4 %, gasmed_l 13.9 %, gasmed_r 7.5 % of peak, 19 muscles over 1 % (with constant strength the same test is at 25 %); the wrapping muscles' strengths also differ from SO's (up to 0.18 F0, gasmed_l at 0.84 s) evaluated at recruit's own wrapped length and dL/dt (the speeds are the likely cause, not yet checked)"]
 fn sum_of_squares_with_opensim_strength_matches_static_optimization_with_physiology() {
     let Some(dir) = crate::rajagopal::folder() else {
         return;
