@@ -64,6 +64,8 @@ fn disabled(ctx: &Ctx, node: Node) -> Result<bool, OsimError> {
 }
 
 /// What one `ForceSet` member became.
+// A muscle carries its built OpenSim curves inline (about 1 kB); one value per force element.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum ForceItem {
     Muscle(MuscleSpec, Vec<PathWrapSpec>),
     /// A muscle whose path cannot be represented (left out of the model, with why).

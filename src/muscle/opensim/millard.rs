@@ -174,7 +174,7 @@ fn active_force_length_curve(p: &ActiveForceLengthParams) -> Result<SegmentedCur
             "ActiveForceLengthCurve needs 0 <= min_norm_active_fiber_length ({x0}) < transition_norm_fiber_length ({x1}) < 1 < max_norm_active_fiber_length ({x3})"
         ));
     }
-    if !(ylow >= 0.0) {
+    if ylow.is_nan() || ylow < 0.0 {
         return Err(format!(
             "ActiveForceLengthCurve minimum_value ({ylow}) must be >= 0"
         ));

@@ -46,6 +46,9 @@ fn significant_real() -> f64 {
 }
 
 /// A muscle's own curves, as its OpenSim class defines them.
+// Millard's built curves (about 1 kB) sit inline so that `MuscleParameters` stays `Copy`; one
+// per muscle, built once.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum OpensimCurves {
     /// Not an OpenSim muscle (seed TOML models): the `opensim` strength refuses it.
@@ -237,7 +240,7 @@ pub fn opensim_strength(
             let width = lo * m.pennation_at_optimal.sin();
             let along = length - lts;
             let l = (along * along + width * width).sqrt();
-            if !(l > 0.0) {
+            if l.is_nan() || l <= 0.0 {
                 return Some(out(0.0, 0.0, 0.0));
             }
             let cos = along / l;

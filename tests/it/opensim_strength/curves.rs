@@ -49,7 +49,7 @@ fn each_class_curves_match_opensim_to_1e_9() {
     );
     let bad: Vec<&String> = worst
         .iter()
-        .filter(|(_, v)| !(**v <= 1e-9))
+        .filter(|(_, v)| v.is_nan() || **v > 1e-9)
         .map(|(k, _)| k)
         .collect();
     assert!(bad.is_empty(), "curves off by more than 1e-9: {bad:?}");
