@@ -165,7 +165,7 @@ fn strengths_of_the_straight_muscles_are_the_ones_static_optimization_used() {
 }
 
 #[test]
-#[ignore = "known gap, README \"Static Optimization on Rajagopal\": measured gaslat_l 23.4 %, gasmed_l 13.9 %, gasmed_r 7.5 % of peak, 19 muscles over 1 % (with constant strength the same test is at 25 %); the wrapping muscles' strengths also differ from SO's (up to 0.18 F0, gasmed_l at 0.84 s) evaluated at recruit's own wrapped length and dL/dt (the speeds are the likely cause, not yet checked)"]
+#[ignore = "known gap, README \"Static Optimization on Rajagopal\": measured gaslat_l 23.4 %, gasmed_l 13.9 %, gasmed_r 7.5 % of peak, 19 muscles over 1 % (with constant strength the same test is at 25 %); the wrapping muscles' strengths also differ from SO's (up to 0.18 F0, gasmed_l at 0.84 s) evaluated at recruit's dL/dt, while OpenSim's lengthening speed of a wrapped path is not the derivative of its length (gasmed_l at 0.84 s: -0.046 vs -0.010 m/s)"]
 fn sum_of_squares_with_opensim_strength_matches_static_optimization_with_physiology() {
     let Some(dir) = crate::rajagopal::folder() else {
         return;
