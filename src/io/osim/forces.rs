@@ -64,6 +64,8 @@ fn disabled(ctx: &Ctx, node: Node) -> Result<bool, OsimError> {
 }
 
 /// What one `ForceSet` member became.
+// A muscle carries its built OpenSim curves inline (about 1 kB); one value per force element.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum ForceItem {
     Muscle(MuscleSpec, Vec<PathWrapSpec>),
     /// A muscle whose path cannot be represented (left out of the model, with why).
@@ -240,6 +242,7 @@ fn read_muscle(
         min_control,
         max_control,
         model_kind,
+        curves: super::muscle_curves::read_muscle_curves(ctx, node, model_kind)?,
         alternative_paths: Vec::new(),
     };
     let path_node = child(node, "GeometryPath")
