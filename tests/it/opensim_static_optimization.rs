@@ -11,11 +11,14 @@
 //! Criterion (issue "Muscle recruitment"): per muscle, the RMS difference over the trial is
 //! below 1 % of that muscle's peak SO force.
 
+use crate::common::opensim_oracles::{
+    column, gait10dof_with_reserves as model_with_reserves, table,
+};
 use nalgebra::{DMatrix, DVector};
 use recruit::dynamics::{ExternalLoad, Workspace, forward_kinematics, rnea};
-use recruit::io::{read_actuators, read_external_loads, read_osim};
+use recruit::io::read_external_loads;
 use recruit::model::Model;
-use recruit::motion::{Table, read_table};
+use recruit::motion::Table;
 use recruit::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry};
 use recruit::recruit::{
     Criterion, Frame, RecruitProblem, RecruitSettings, Recruiter, Unknown, UnknownKind, solve_trial,
@@ -28,25 +31,6 @@ use std::time::Instant;
 /// The oracle folder inside the repository.
 fn oracle_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/reference/opensim_so")
-}
-
-fn table(path: &Path) -> Table {
-    read_table(path).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn column<'a>(t: &'a Table, name: &str) -> &'a [f64] {
-    t.column(name)
-        .unwrap_or_else(|| panic!("{}: no column '{name}'", t.source))
-}
-
-/// subject01.osim with the reserve actuators appended (`replace_force_set = false`).
-fn model_with_reserves(data: &Path) -> Model {
-    let dir = data.join("opensim/gait10dof18musc");
-    let (model, _) = read_osim(dir.join("subject01.osim")).unwrap();
-    let (specs, _) = read_actuators(dir.join("gait10dof_Reserve_Actuators.xml"), &model).unwrap();
-    let mut b = model.to_builder();
-    b.actuators.extend(specs);
-    b.build().unwrap()
 }
 
 /// Per-frame kinematics: `q[k]`, `u[k]`, `udot[k]` from a `<coord>_q/_u/_udot` table.

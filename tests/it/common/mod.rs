@@ -5,6 +5,7 @@ pub mod alloc;
 pub mod cli;
 pub mod kinematics;
 pub mod models;
+pub mod opensim_oracles;
 pub mod random_model;
 
 use std::path::PathBuf;

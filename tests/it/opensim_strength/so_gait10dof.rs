@@ -11,10 +11,13 @@
 //! corrected pennation cosine; 14 of the 18 muscles are pennated) is measured against it too.
 
 use super::reference;
+use crate::common::opensim_oracles::{
+    column, gait10dof_with_reserves as model_with_reserves, table,
+};
 use recruit::dynamics::ExternalLoad;
-use recruit::io::{read_actuators, read_external_loads, read_osim};
+use recruit::io::read_external_loads;
 use recruit::model::Model;
-use recruit::motion::{Table, read_table};
+use recruit::motion::Table;
 use recruit::muscle::opensim::OpensimConvention;
 use recruit::muscle::strength::{MuscleParameters, StrengthModel};
 use recruit::recruit::{
@@ -23,24 +26,6 @@ use recruit::recruit::{
 use recruit::spatial::Vec3;
 use recruit::trial::{FrameSpec, FrameWorkspace, recruitment_frame};
 use std::path::Path;
-
-fn table(path: &Path) -> Table {
-    read_table(path).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn column<'a>(t: &'a Table, name: &str) -> &'a [f64] {
-    t.column(name)
-        .unwrap_or_else(|| panic!("{}: no column '{name}'", t.source))
-}
-
-fn model_with_reserves(data: &Path) -> Model {
-    let dir = data.join("opensim/gait10dof18musc");
-    let (model, _) = read_osim(dir.join("subject01.osim")).unwrap();
-    let (specs, _) = read_actuators(dir.join("gait10dof_Reserve_Actuators.xml"), &model).unwrap();
-    let mut b = model.to_builder();
-    b.actuators.extend(specs);
-    b.build().unwrap()
-}
 
 /// Frames at SO's kinematics with `strength`, and each frame's muscle strengths (N).
 pub(super) struct Trial {

@@ -7,42 +7,18 @@
 
 use super::reference;
 use super::so_gait10dof::{Trial, compare, report, solve, worst_strength};
+use crate::common::opensim_oracles::{
+    column, rajagopal_with_cmc_actuators as model_with_actuators, table,
+};
 use recruit::dynamics::ExternalLoad;
-use recruit::io::{read_actuators, read_external_loads, read_osim};
-use recruit::model::{ActuatorSpecKind, Model};
-use recruit::motion::{Table, read_table};
+use recruit::io::read_external_loads;
+use recruit::model::Model;
+use recruit::motion::Table;
 use recruit::muscle::opensim::OpensimConvention;
 use recruit::muscle::strength::{MuscleParameters, StrengthModel};
 use recruit::spatial::Vec3;
 use recruit::trial::{FrameSpec, FrameWorkspace, recruitment_frame};
 use std::path::Path;
-
-fn table(path: &Path) -> Table {
-    read_table(path).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn column<'a>(t: &'a Table, name: &str) -> &'a [f64] {
-    t.column(name)
-        .unwrap_or_else(|| panic!("{}: no column '{name}'", t.source))
-}
-
-/// The scaled model with `cmc_actuators.xml` (PointActuators global, as in the tool's model;
-/// see `tests/it/rajagopal/static_optimization.rs`).
-fn model_with_actuators(dir: &Path) -> Model {
-    let (model, _) = read_osim(dir.join("subject_scaled_walk.osim")).unwrap();
-    let (mut specs, _) = read_actuators(dir.join("cmc_actuators.xml"), &model).unwrap();
-    for s in &mut specs {
-        if let ActuatorSpecKind::Point {
-            force_is_global, ..
-        } = &mut s.kind
-        {
-            *force_is_global = true;
-        }
-    }
-    let mut b = model.to_builder();
-    b.actuators.extend(specs);
-    b.build().unwrap()
-}
 
 /// The frames at SO's kinematics with OpenSim's moment arms for the wrapping muscles.
 fn trial(dir: &Path, model: &Model, strength: &StrengthModel) -> Trial {

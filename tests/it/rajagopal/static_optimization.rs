@@ -13,11 +13,13 @@
 //! own, which places the difference in the moment-arm definition.
 
 use super::folder;
+use crate::common::opensim_oracles::{
+    column, rajagopal_with_cmc_actuators as model_with_actuators, table,
+};
 use nalgebra::DVector;
 use recruit::dynamics::ExternalLoad;
-use recruit::io::{read_actuators, read_external_loads, read_osim};
-use recruit::model::{ActuatorSpecKind, Model};
-use recruit::motion::{Table, read_table};
+use recruit::io::read_external_loads;
+use recruit::model::Model;
 use recruit::muscle::strength::{MuscleParameters, StrengthModel};
 use recruit::recruit::{
     Criterion, Frame, RecruitProblem, RecruitSettings, Recruiter, Unknown, solve_trial,
@@ -28,36 +30,6 @@ use std::path::{Path, PathBuf};
 
 fn oracle_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/reference/opensim_so_rajagopal")
-}
-
-fn table(path: &Path) -> Table {
-    read_table(path).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn column<'a>(t: &'a Table, name: &str) -> &'a [f64] {
-    t.column(name)
-        .unwrap_or_else(|| panic!("{}: no column '{name}'", t.source))
-}
-
-/// The scaled model with `cmc_actuators.xml` appended (`replace_force_set = false`), as SO's
-/// AnalyzeTool has it: the file's PointActuators FX, FY, FZ say `force_is_global` false (their
-/// default), but in the tool's model (`opensim.AnalyzeTool(setup).getModel()`) it is true, so
-/// SO pushes the pelvis along ground x, y, z (checked through the API; with body-fixed
-/// directions SO's own activations leave 6 N unbalanced on pelvis_tz here).
-fn model_with_actuators(dir: &Path) -> Model {
-    let (model, _) = read_osim(dir.join("subject_scaled_walk.osim")).unwrap();
-    let (mut specs, _) = read_actuators(dir.join("cmc_actuators.xml"), &model).unwrap();
-    for s in &mut specs {
-        if let ActuatorSpecKind::Point {
-            force_is_global, ..
-        } = &mut s.kind
-        {
-            *force_is_global = true;
-        }
-    }
-    let mut b = model.to_builder();
-    b.actuators.extend(specs);
-    b.build().unwrap()
 }
 
 /// Everything the tests share.

@@ -11,11 +11,14 @@
 //! (`so_kinematics.csv`), which differ from OpenSim's forward-dynamics ones by SO's constraint
 //! violation (≤ 3.5e-7 rad/s², `jr_udot.csv`).
 
+use crate::common::opensim_oracles::{
+    column, gait10dof_with_reserves as model_with_reserves, table,
+};
 use nalgebra::DMatrix;
 use recruit::dynamics::{ExternalLoad, Workspace, forward_kinematics};
-use recruit::io::{read_actuators, read_external_loads, read_osim};
+use recruit::io::read_external_loads;
 use recruit::model::Model;
-use recruit::motion::{Kinematics, Table, read_table};
+use recruit::motion::{Kinematics, Table};
 use recruit::spatial::Vec3;
 use recruit::trial::{
     JointReactions, ReactionBody, ReactionFrame, ReactionSettings, joint_reactions_trial,
@@ -29,25 +32,6 @@ fn reference(dir: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("data/reference")
         .join(dir)
-}
-
-fn table(path: &Path) -> Table {
-    read_table(path).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn column<'a>(t: &'a Table, name: &str) -> &'a [f64] {
-    t.column(name)
-        .unwrap_or_else(|| panic!("{}: no column '{name}'", t.source))
-}
-
-/// subject01.osim with the reserve actuators appended (`replace_force_set = false`).
-fn model_with_reserves(data: &Path) -> Model {
-    let dir = data.join("opensim/gait10dof18musc");
-    let (model, _) = read_osim(dir.join("subject01.osim")).unwrap();
-    let (specs, _) = read_actuators(dir.join("gait10dof_Reserve_Actuators.xml"), &model).unwrap();
-    let mut b = model.to_builder();
-    b.actuators.extend(specs);
-    b.build().unwrap()
 }
 
 /// q, u from `so_kinematics.csv`, u̇ from the column `<coord><udot_suffix>` of `acc`.
