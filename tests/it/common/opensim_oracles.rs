@@ -49,3 +49,38 @@ pub fn rajagopal_with_cmc_actuators(dir: &Path) -> Model {
     b.actuators.extend(specs);
     b.build().unwrap()
 }
+
+/// The recruitment frame of `spec` at time `t` and state `(q, u, u̇)` with the trial's
+/// external `loads` applied, assembled in `ws` (its strengths stay there for the caller).
+pub fn frame_with_loads(
+    spec: &recruit::trial::FrameSpec,
+    ws: &mut recruit::trial::FrameWorkspace,
+    t: f64,
+    (q, u, udot): (&[f64], &[f64], &[f64]),
+    loads: &recruit::io::ExternalLoads,
+) -> recruit::recruit::Frame {
+    let zero = recruit::dynamics::ExternalLoad {
+        body: 0,
+        force: recruit::spatial::Vec3::zeros(),
+        point: recruit::spatial::Vec3::zeros(),
+        torque: recruit::spatial::Vec3::zeros(),
+    };
+    let mut frame = spec.empty_frame();
+    recruit::trial::recruitment_frame(
+        spec,
+        ws,
+        t,
+        q,
+        u,
+        udot,
+        |w, out| {
+            out.clear();
+            out.resize(loads.len(), zero);
+            loads.evaluate(t, w, out);
+            Ok::<(), ()>(())
+        },
+        &mut frame,
+    )
+    .unwrap();
+    frame
+}

@@ -12,9 +12,8 @@
 
 use super::reference;
 use crate::common::opensim_oracles::{
-    column, gait10dof_with_reserves as model_with_reserves, table,
+    column, frame_with_loads, gait10dof_with_reserves as model_with_reserves, table,
 };
-use recruit::dynamics::ExternalLoad;
 use recruit::io::read_external_loads;
 use recruit::model::Model;
 use recruit::motion::Table;
@@ -23,8 +22,7 @@ use recruit::muscle::strength::{MuscleParameters, StrengthModel};
 use recruit::recruit::{
     Criterion, Frame, RecruitProblem, RecruitSettings, Recruiter, Unknown, solve_trial,
 };
-use recruit::spatial::Vec3;
-use recruit::trial::{FrameSpec, FrameWorkspace, recruitment_frame};
+use recruit::trial::{FrameSpec, FrameWorkspace};
 use std::path::Path;
 
 /// Frames at SO's kinematics with `strength`, and each frame's muscle strengths (N).
@@ -61,34 +59,12 @@ fn trial(data: &Path, model: &Model, strength: &StrengthModel) -> Trial {
         params: &params,
         balanced: &balanced,
     };
-    let zero = ExternalLoad {
-        body: 0,
-        force: Vec3::zeros(),
-        point: Vec3::zeros(),
-        torque: Vec3::zeros(),
-    };
     let mut ws = FrameWorkspace::new(model);
     let (mut frames, mut strengths) = (Vec::new(), Vec::new());
     for k in 0..kin.rows() {
         let t = kin.time[k];
-        let mut frame = spec.empty_frame();
         let (q, u, udot) = (pick("_q", k), pick("_u", k), pick("_udot", k));
-        recruitment_frame(
-            &spec,
-            &mut ws,
-            t,
-            &q,
-            &u,
-            &udot,
-            |w, out| {
-                out.clear();
-                out.resize(loads.len(), zero);
-                loads.evaluate(t, w, out);
-                Ok::<(), ()>(())
-            },
-            &mut frame,
-        )
-        .unwrap();
+        let frame = frame_with_loads(&spec, &mut ws, t, (&q, &u, &udot), &loads);
         frames.push(frame);
         strengths.push(ws.strength.clone());
     }

@@ -8,16 +8,14 @@
 use super::reference;
 use super::so_gait10dof::{Trial, compare, report, solve, worst_strength};
 use crate::common::opensim_oracles::{
-    column, rajagopal_with_cmc_actuators as model_with_actuators, table,
+    column, frame_with_loads, rajagopal_with_cmc_actuators as model_with_actuators, table,
 };
-use recruit::dynamics::ExternalLoad;
 use recruit::io::read_external_loads;
 use recruit::model::Model;
 use recruit::motion::Table;
 use recruit::muscle::opensim::OpensimConvention;
 use recruit::muscle::strength::{MuscleParameters, StrengthModel};
-use recruit::spatial::Vec3;
-use recruit::trial::{FrameSpec, FrameWorkspace, recruitment_frame};
+use recruit::trial::{FrameSpec, FrameWorkspace};
 use std::path::Path;
 
 /// The frames at SO's kinematics with OpenSim's moment arms for the wrapping muscles.
@@ -45,12 +43,6 @@ fn trial(dir: &Path, model: &Model, strength: &StrengthModel) -> Trial {
         params: &params,
         balanced: &balanced,
     };
-    let zero = ExternalLoad {
-        body: 0,
-        force: Vec3::zeros(),
-        point: Vec3::zeros(),
-        torque: Vec3::zeros(),
-    };
     let pairs: Vec<(usize, usize, &[f64])> = arms
         .names
         .iter()
@@ -69,25 +61,9 @@ fn trial(dir: &Path, model: &Model, strength: &StrengthModel) -> Trial {
     let (mut frames, mut strengths) = (Vec::new(), Vec::new());
     for k in 0..kin.rows() {
         let t = kin.time[k];
-        let mut frame = spec.empty_frame();
         let (mut q, mut u, mut udot) = (pick("_q", k), pick("_u", k), pick("_udot", k));
         model.enforce_couplers(&mut q, &mut u, Some(&mut udot));
-        recruitment_frame(
-            &spec,
-            &mut ws,
-            t,
-            &q,
-            &u,
-            &udot,
-            |w, out| {
-                out.clear();
-                out.resize(loads.len(), zero);
-                loads.evaluate(t, w, out);
-                Ok::<(), ()>(())
-            },
-            &mut frame,
-        )
-        .unwrap();
+        let mut frame = frame_with_loads(&spec, &mut ws, t, (&q, &u, &udot), &loads);
         for &m in &wrapping {
             for i in 0..balanced.len() {
                 frame.c[(i, m)] = 0.0;

@@ -14,18 +14,16 @@
 
 use super::folder;
 use crate::common::opensim_oracles::{
-    column, rajagopal_with_cmc_actuators as model_with_actuators, table,
+    column, frame_with_loads, rajagopal_with_cmc_actuators as model_with_actuators, table,
 };
 use nalgebra::DVector;
-use recruit::dynamics::ExternalLoad;
 use recruit::io::read_external_loads;
 use recruit::model::Model;
 use recruit::muscle::strength::{MuscleParameters, StrengthModel};
 use recruit::recruit::{
     Criterion, Frame, RecruitProblem, RecruitSettings, Recruiter, Unknown, solve_trial,
 };
-use recruit::spatial::Vec3;
-use recruit::trial::{FrameSpec, FrameWorkspace, recruitment_frame};
+use recruit::trial::{FrameSpec, FrameWorkspace};
 use std::path::{Path, PathBuf};
 
 fn oracle_dir() -> PathBuf {
@@ -70,12 +68,6 @@ fn setup(dir: &Path) -> Setup {
         params: &params,
         balanced: &balanced,
     };
-    let zero = ExternalLoad {
-        body: 0,
-        force: Vec3::zeros(),
-        point: Vec3::zeros(),
-        torque: Vec3::zeros(),
-    };
     let arms = table(&oracle_dir().join("so_moment_arms.csv"));
     let pairs: Vec<(usize, usize, &[f64])> = arms
         .names
@@ -97,27 +89,11 @@ fn setup(dir: &Path) -> Setup {
     for k in 0..kin.rows() {
         let t = kin.time[k];
         assert!((arms.time[k] - t).abs() < 1e-9);
-        let mut frame = spec.empty_frame();
         // SO's forward dynamics holds the patella on its coupler: beta's acceleration is the
         // knee's (the file's beta udot is a separate spline, equal to rounding).
         let (mut q, mut u, mut udot) = (pick("_q", k), pick("_u", k), pick("_udot", k));
         model.enforce_couplers(&mut q, &mut u, Some(&mut udot));
-        recruitment_frame(
-            &spec,
-            &mut ws,
-            t,
-            &q,
-            &u,
-            &udot,
-            |w, out| {
-                out.clear();
-                out.resize(loads.len(), zero);
-                loads.evaluate(t, w, out);
-                Ok::<(), ()>(())
-            },
-            &mut frame,
-        )
-        .unwrap();
+        let frame = frame_with_loads(&spec, &mut ws, t, (&q, &u, &udot), &loads);
         let mut theirs = frame.clone();
         for &m in &wrapping {
             for i in 0..balanced.len() {
