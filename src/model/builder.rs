@@ -215,7 +215,7 @@ impl ModelBuilder {
                 child_offset: j.child_offset,
                 transform,
                 coordinates: first..coordinates.len(),
-                velocity_product: VelocityProduct::Exact,
+                velocity_product: j.velocity_product,
             });
         }
         let coord_known = || {

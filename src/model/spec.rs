@@ -25,6 +25,9 @@ pub struct JointSpec {
     pub coordinates: Vec<CoordinateSpec>,
     /// Axes; `coordinate` fields index into `coordinates` above (local indices).
     pub transform: SpatialTransform,
+    /// How the rotations' velocity-product term is formed (the `.osim` reader asks for
+    /// Simbody's, as OpenSim computes it, on every CustomJoint).
+    pub velocity_product: VelocityProduct,
 }
 
 impl JointSpec {
@@ -47,6 +50,7 @@ impl JointSpec {
             child_offset: Transform::identity(),
             coordinates: vec![CoordinateSpec::rotational(coordinate)],
             transform: SpatialTransform::pin(Vec3::z(), 0),
+            velocity_product: VelocityProduct::Exact,
         }
     }
 
@@ -66,6 +70,7 @@ impl JointSpec {
             child_offset: Transform::identity(),
             coordinates: vec![],
             transform: SpatialTransform::fixed(),
+            velocity_product: VelocityProduct::Exact,
         }
     }
 }
@@ -147,6 +152,7 @@ impl JointSpec {
                     .map(|c| model.coordinates[c].clone())
                     .collect(),
                 transform,
+                velocity_product: j.velocity_product,
             }
         }
     }

@@ -217,6 +217,7 @@ fn seed_two_segment_moment_arm_is_reproduced() {
                     TransformAxis::fixed(Vec3::z()),
                 ],
             },
+            velocity_product: recruit::model::VelocityProduct::Exact,
         });
     }
     for (x, y) in [(0.3, 0.2), (0.05, 0.4), (0.25, 0.25)] {

@@ -19,8 +19,8 @@ short window (SO costs about 0.2 s per frame). Writes into this folder:
   assembly) and the target udot (d/dt of GCVSplineSet(5) of the speed column), rad, m;
 - so_failed_frames.csv: frames where IPOPT reported failure;
 - so_moment_arms.csv: OpenSim's own moment arms (MomentArmSolver, the generalized force per
-  newton of tension that SO applies) of the 42 wrapping muscles about the balanced leg
-  coordinates of their side, at SO's frames (q of so_kinematics.csv), `<muscle>@<coordinate>`
+  newton of tension that SO applies) of the 42 wrapping muscles about every coordinate SO
+  balances (29: not locked, not coupled; the pelvis's and the other leg's included), at SO's frames (q of so_kinematics.csv), `<muscle>@<coordinate>`
   columns, pairs that are 0 at every frame left out (for the 38 other muscles OpenSim's moment
   arm equals -dL/dq to 9e-10 m: ../../../../shared/data/opensim/rajagopal2016/README.md);
 - so_timing.csv: wall and CPU times of SO over the whole ID window 0.45-1.8 s (136 frames) and
@@ -143,7 +143,13 @@ def moment_arms(data, out_csv):
     kh, kin = read_rows(os.path.join(HERE, "so_kinematics.csv"), ",")
     coords = model.getCoordinateSet()
     names = [coords.get(i).getName() for i in range(coords.getSize())]
-    leg = ["hip_flexion", "hip_adduction", "hip_rotation", "knee_angle", "ankle_angle"]
+    # Every coordinate SO balances (not locked, not coupled): a wrapping path's generalized
+    # forces are not only about the joints it crosses. OpenSim applies the tension at the
+    # path's points, and where the tangent points of two wraps do not meet (the gastrocnemii)
+    # those forces do not cancel: they reach the pelvis and the other leg's hip (about 0.2 mm
+    # per newton), which SO uses against its costly residuals.
+    balanced = [c for c in names
+                if not coords.get(c).getLocked(state) and not coords.get(c).isConstrained(state)]
     pairs = []
     muscles = model.getMuscles()
     for i in range(muscles.getSize()):
@@ -151,15 +157,15 @@ def moment_arms(data, out_csv):
         gp = osim.GeometryPath.safeDownCast(mus.getPath())
         if gp.getWrapSet().getSize() == 0:
             continue
-        side = mus.getName()[-1]
-        pairs += [(mus.getName(), f"{c}_{side}") for c in leg]
+        pairs += [(mus.getName(), c) for c in balanced]
     values = []
     for row in kin:
         for c in names:
             coords.get(c).setValue(state, row[kh.index(f"{c}_q")], False)
         model.realizePosition(state)
         values.append([muscles.get(m).computeMomentArm(state, coords.get(c)) for m, c in pairs])
-    keep = [j for j in range(len(pairs)) if any(v[j] != 0.0 for v in values)]
+    # pairs that are round-off (below 1e-12 m) at every frame are left out
+    keep = [j for j in range(len(pairs)) if any(abs(v[j]) > 1e-12 for v in values)]
     with open(out_csv, "w", newline="") as f:
         f.write("# OpenSim 4.6 MomentArmSolver moment arms (m) of the wrapping muscles at SO's q\n")
         w = csv.writer(f, lineterminator="\n")

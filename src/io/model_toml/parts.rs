@@ -209,6 +209,7 @@ impl Reader<'_> {
             child_offset: Transform::from_pose(Mat3::identity(), v3(j.child_offset)),
             coordinates,
             transform,
+            velocity_product: crate::model::VelocityProduct::Exact,
         })
     }
 }

@@ -15,7 +15,8 @@ use super::frames::{Frames, component_path, last_segment};
 use super::functions::transform_axis_function;
 use super::xml::{Ctx, child, elements, set_members};
 use crate::model::{
-    CoordinateKind, CoordinateSpec, Function, JointKind, JointSpec, SpatialTransform, TransformAxis,
+    CoordinateKind, CoordinateSpec, Function, JointKind, JointSpec, SpatialTransform,
+    TransformAxis, VelocityProduct,
 };
 use crate::spatial::{Transform, Vec3};
 use roxmltree::Node;
@@ -422,6 +423,14 @@ pub(crate) fn read_joints<'b, 'input>(
             child_offset: Transform::from_pose(child_frame.rotation, child_frame.origin),
             coordinates,
             transform,
+            // OpenSim builds every CustomJoint as Simbody's FunctionBased mobilizer: reproduce
+            // its velocity-product term (it differs from the exact one where a coordinate drives
+            // several rotations, as at Rajagopal's walker knee).
+            velocity_product: if kind == JointKind::Custom {
+                VelocityProduct::SimbodyFunctionBased
+            } else {
+                VelocityProduct::Exact
+            },
         });
     }
     Ok((out, coupled))

@@ -183,18 +183,10 @@ pub fn read_osim(path: impl AsRef<Path>) -> Result<(Model, Vec<Warning>), OsimEr
 pub fn parse_osim(text: &str, file: &str) -> Result<(Model, Vec<Warning>), OsimError> {
     let builder_and_warnings = parse_osim_builder(text, file)?;
     let (builder, warnings) = builder_and_warnings;
-    let mut model = builder.build().map_err(|source| OsimError::Model {
+    let model = builder.build().map_err(|source| OsimError::Model {
         file: file.to_string(),
         source,
     })?;
-    // OpenSim builds every CustomJoint as Simbody's FunctionBased mobilizer: reproduce its
-    // velocity-product term (it differs from the exact one where a coordinate drives several
-    // rotations, as at Rajagopal's walker knee).
-    for joint in &mut model.joints {
-        if joint.kind == crate::model::JointKind::Custom {
-            joint.velocity_product = crate::model::VelocityProduct::SimbodyFunctionBased;
-        }
-    }
     Ok((model, warnings))
 }
 

@@ -213,6 +213,7 @@ pub fn random_model(seed: u64, n: usize, gravity: bool, muscles: usize) -> Model
             child_offset,
             coordinates,
             transform,
+            velocity_product: recruit::model::VelocityProduct::Exact,
         });
         names.push(name);
     }

@@ -18,8 +18,23 @@ use recruit::muscle::strength::{MuscleParameters, StrengthModel};
 use recruit::trial::{FrameSpec, FrameWorkspace};
 use std::path::Path;
 
+/// Whose strengths the wrapping muscles get.
+#[derive(Clone, Copy, PartialEq)]
+enum WrappingStrength {
+    /// recruit's, at its own wrapped length and `dL/dt`.
+    Ours,
+    /// SO's own (its force over its activation at each frame): OpenSim evaluates the curves at
+    /// its wrapped path's `getLengtheningSpeed`, which is not the derivative of the length.
+    StaticOptimizations,
+}
+
 /// The frames at SO's kinematics with OpenSim's moment arms for the wrapping muscles.
-fn trial(dir: &Path, model: &Model, strength: &StrengthModel) -> Trial {
+fn trial(
+    dir: &Path,
+    model: &Model,
+    strength: &StrengthModel,
+    wrapping_strength: WrappingStrength,
+) -> Trial {
     let so = reference("opensim_so_rajagopal");
     let kin = table(&so.join("so_kinematics.csv"));
     let arms = table(&so.join("so_moment_arms.csv"));
@@ -57,6 +72,7 @@ fn trial(dir: &Path, model: &Model, strength: &StrengthModel) -> Trial {
     let wrapping: Vec<usize> = (0..model.muscles.len())
         .filter(|&m| !model.path_wraps[m].is_empty())
         .collect();
+    let (so_force, so_activation) = (so_table("force"), so_table("activation"));
     let mut ws = FrameWorkspace::new(model);
     let (mut frames, mut strengths) = (Vec::new(), Vec::new());
     for k in 0..kin.rows() {
@@ -67,6 +83,10 @@ fn trial(dir: &Path, model: &Model, strength: &StrengthModel) -> Trial {
         for &m in &wrapping {
             for i in 0..balanced.len() {
                 frame.c[(i, m)] = 0.0;
+            }
+            if wrapping_strength == WrappingStrength::StaticOptimizations {
+                let name = &model.muscles[m].name;
+                ws.strength[m] = column(&so_force, name)[k] / column(&so_activation, name)[k];
             }
         }
         for &(m, row, values) in &pairs {
@@ -101,7 +121,7 @@ fn strengths_of_the_straight_muscles_are_the_ones_static_optimization_used() {
         return;
     };
     let model = model_with_actuators(&dir);
-    let t = trial(&dir, &model, &as_released());
+    let t = trial(&dir, &model, &as_released(), WrappingStrength::Ours);
     let (force, act) = (so_table("force"), so_table("activation"));
     let wraps = |m: usize| !model.path_wraps[m].is_empty();
     let (e, at) = worst_strength(&model, &t, &force, &act, |m| !wraps(m));
@@ -117,16 +137,46 @@ fn strengths_of_the_straight_muscles_are_the_ones_static_optimization_used() {
 }
 
 #[test]
-#[ignore = "known gap, README \"Static Optimization on Rajagopal\": measured gaslat_l 23.4 %, gasmed_l 13.9 %, gasmed_r 7.5 % of peak, 19 muscles over 1 % (with constant strength the same test is at 25 %); the wrapping muscles' strengths also differ from SO's (up to 0.18 F0, gasmed_l at 0.84 s) evaluated at recruit's dL/dt, while OpenSim's lengthening speed of a wrapped path is not the derivative of its length (gasmed_l at 0.84 s: -0.046 vs -0.010 m/s)"]
+#[ignore = "known gap, README \"Static Optimization on Rajagopal\": with recruit's own strengths of the wrapping muscles (at its dL/dt) gasmed_r differs by 7.4 %, soleus_r 6.4 % of peak; OpenSim's lengthening speed of a wrapped path is not the derivative of its length (gasmed_l at 0.84 s: -0.046 vs -0.010 m/s), and with SO's own strengths for those muscles the match is within 1 % (the next test)"]
 fn sum_of_squares_with_opensim_strength_matches_static_optimization_with_physiology() {
     let Some(dir) = crate::rajagopal::folder() else {
         return;
     };
     let model = model_with_actuators(&dir);
-    let t = trial(&dir, &model, &as_released());
+    let t = trial(&dir, &model, &as_released(), WrappingStrength::Ours);
     let rows = compare(&model, &t, &solve(&t), &so_table("force"));
     report(
         "Rajagopal, as released, OpenSim's moment arms, vs SO with physiology",
+        &rows,
+    );
+    let (n, e, _) = &rows[0];
+    assert!(
+        *e < 0.01,
+        "{n} differs from SO by {:.3} % of its peak",
+        e * 100.0
+    );
+}
+
+/// The whole difference from SO with physiology is OpenSim's two definitions for wrapped
+/// paths: with its moment arms (MomentArmSolver, not −∂L/∂q) and its strengths of the 42
+/// wrapping muscles (at its lengthening speed, not dL/dt), and recruit's own `opensim` strength
+/// of the 38 straight ones, Σa² reproduces SO within 1 % of every muscle's peak force.
+#[test]
+fn with_opensims_wrapped_path_definitions_sum_of_squares_matches_static_optimization_with_physiology()
+ {
+    let Some(dir) = crate::rajagopal::folder() else {
+        return;
+    };
+    let model = model_with_actuators(&dir);
+    let t = trial(
+        &dir,
+        &model,
+        &as_released(),
+        WrappingStrength::StaticOptimizations,
+    );
+    let rows = compare(&model, &t, &solve(&t), &so_table("force"));
+    report(
+        "Rajagopal, as released, OpenSim's moment arms and wrapping strengths, vs SO with physiology",
         &rows,
     );
     let (n, e, _) = &rows[0];

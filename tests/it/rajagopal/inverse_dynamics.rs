@@ -6,9 +6,13 @@ use crate::common::read_numeric_csv;
 use recruit::dynamics::{ExternalLoad, Workspace, rnea};
 use recruit::spatial::Vec3;
 
-fn check(kinematics: &str, id: &str) {
+fn check(kinematics: &str, id: &str, through_builder: bool) {
     let Some(dir) = folder() else { return };
-    let model = scaled_model(&dir);
+    let mut model = scaled_model(&dir);
+    if through_builder {
+        // What a setup with actuators or alternatives does to the model it read.
+        model = model.to_builder().build().unwrap();
+    }
     assert_eq!(model.nv(), 39);
     let refd = dir.join("reference");
     let (kh, kin) = read_numeric_csv(&refd.join(kinematics));
@@ -89,10 +93,19 @@ fn check(kinematics: &str, id: &str) {
 
 #[test]
 fn generalized_forces_match_opensim_on_all_39_coordinates_unfiltered() {
-    check("id_kinematics.csv", "id_opensim.csv");
+    check("id_kinematics.csv", "id_opensim.csv", false);
 }
 
 #[test]
 fn generalized_forces_match_opensim_on_all_39_coordinates_at_6_hz() {
-    check("id_kinematics_lp6.csv", "id_opensim_lp6.csv");
+    check("id_kinematics_lp6.csv", "id_opensim_lp6.csv", false);
+}
+
+/// The model rebuilt from its builder (as a setup with reserves or alternatives rebuilds it)
+/// keeps OpenSim's CustomJoint velocity-product term: before the builder carried it, the walker
+/// knee's fell back to the exact one and the rebuilt model was 1.05 N·m off OpenSim at the left
+/// hip in late swing (Rajagopal SO's 0.75 s), which Static Optimization's residuals then took.
+#[test]
+fn generalized_forces_match_opensim_after_the_model_is_rebuilt_by_its_builder() {
+    check("id_kinematics_lp6.csv", "id_opensim_lp6.csv", true);
 }

@@ -4,13 +4,14 @@
 //! oracle and its provenance: `data/reference/opensim_so_rajagopal/README.md`.
 //!
 //! SO applies each muscle's tension through OpenSim's moment arm (the generalized force per
-//! newton of tension, `so_moment_arms.csv`), recruit through its own `−∂L/∂q`. For the 38
-//! straight muscles the two agree to 9e-10 m; for the 42 wrapping ones they do not (up to 18 mm
-//! for the gastrocnemii about the knee). The first test replaces recruit's moment arms of the
-//! wrapping muscles by OpenSim's and should then reproduce SO within 1 % of every muscle's peak
-//! force (a known gap today, see its ignore reason). The second keeps recruit's own moment arms:
-//! SO's activations must balance the frames with OpenSim's moment arms far better than recruit's
-//! own, which places the difference in the moment-arm definition.
+//! newton of tension, `so_moment_arms.csv`, about every coordinate SO balances), recruit through
+//! its own `−∂L/∂q`. For the 38 straight muscles the two agree to 9e-10 m; for the 42 wrapping
+//! ones they do not (up to 18 mm for the gastrocnemii about the knee, and the two-wrap
+//! gastrocnemii also push on the pelvis, up to 0.4 mm per newton, where `−∂L/∂q` is exactly 0).
+//! The first test replaces recruit's moment arms of the wrapping muscles by OpenSim's and
+//! reproduces SO within 1 % of every muscle's peak force. The second keeps recruit's own moment
+//! arms: SO's activations balance the frames with OpenSim's moment arms far better than
+//! recruit's own, which places the whole difference in the moment-arm definition.
 
 use super::folder;
 use crate::common::opensim_oracles::{
@@ -195,7 +196,6 @@ fn report(label: &str, rows: &[(String, f64, f64)]) -> f64 {
 }
 
 #[test]
-#[ignore = "known gap, README \"Rajagopal 2016\": with OpenSim's moment arms SO's own activations still leave up to 1.3 N on pelvis_tx and the left gastrocs differ by up to 25 % of peak (left ankle muscles 4.5 %; twelve or more muscles over 1 %); the cause is not found yet"]
 fn sum_of_squares_with_opensims_moment_arms_matches_static_optimization() {
     let Some(dir) = folder() else { return };
     let s = setup(&dir);
@@ -203,6 +203,8 @@ fn sum_of_squares_with_opensims_moment_arms_matches_static_optimization() {
     eprintln!(
         "SO's activations in the frames with OpenSim's moment arms: max |C x − τ| = {e_so:.3e} ({at})"
     );
+    // SO satisfied its own equations to 4e-11; what is left here is the .sto's 10 digits.
+    assert!(e_so < 1e-5, "{e_so} at {at}");
     let ours = solve(&s, &s.opensims);
     let rows = compare(&s, &ours);
     let worst = report("with OpenSim's moment arms", &rows);
