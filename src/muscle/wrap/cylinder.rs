@@ -19,9 +19,8 @@
 //!    `√((Rθ)² + Δz²)`.
 //! 5. When a path has several wraps (`single = false`), OpenSim then slides each tangent point
 //!    further, up to 100 times, until the straight part meets the helix's first 2 mm chord
-//!    within 0.1°; with one wrap it does not. OpenSim 4.6's refined points end up to 0.3 mm
-//!    further along the axis than this reimplementation's, for a reason not found yet (README,
-//!    "Rajagopal 2016"); single-wrap results agree to 1e-9.
+//!    within 0.1°; with one wrap it does not. As in OpenSim 4.6, the chord the second point is
+//!    checked against is taken from the already slid first point (README, "Rajagopal 2016").
 //!
 //! The result is what OpenSim computes, including its approximations: the tangent points are
 //! not exactly those of the shortest path, so `−∂L/∂q` of this length is not the moment arm of
@@ -192,6 +191,10 @@ pub(crate) fn wrap_cylinder(
 
 /// The helix from `t1` to `t2` the long way round when `far`: its length, after OpenSim's
 /// tangency refinement of `t1`, `t2` for multi-wrap paths.
+///
+/// As OpenSim 4.6 does it: the angle is signed about the axis (`atan2`), the helix's sample
+/// points are `t1` rotated about the axis and shifted along it, and the sample near `t2` is taken
+/// after `t1` has been slid, from the slid `t1` (with the pass's angle and axial distance).
 fn spiral(
     radius: f64,
     p1: &Vec3,
@@ -206,16 +209,14 @@ fn spiral(
     loop {
         let (a1, _) = closest_point_on_line(t1, &P0, &DN);
         let (a2, _) = closest_point_on_line(t2, &P0, &DN);
-        let axial = a2 - a1;
-        let uu = (*t1 - a1) / radius;
-        let vv = (*t2 - a2) / radius;
-        let mut theta = (uu.dot(&vv) / (uu.norm() * vv.norm()))
-            .clamp(-1.0, 1.0)
-            .acos();
+        let axial = (a2 - a1).dot(&DN);
+        let uu = *t1 - a1;
+        let vv = *t2 - a2;
+        let mut theta = uu.cross(&vv).dot(&DN).atan2(uu.dot(&vv));
         if far {
             theta = 2.0 * std::f64::consts::PI - theta;
         }
-        let length = ((radius * theta).powi(2) + axial.norm_squared()).sqrt();
+        let length = ((radius * theta).powi(2) + axial * axial).sqrt();
         if single {
             return length;
         }
@@ -223,11 +224,11 @@ fn spiral(
         if segments < 2 || iterations >= MAX_ITERATIONS {
             return length;
         }
-        let ax = normalize_or_zero(uu.cross(&vv)).0;
-        let point = |t: f64| a1 + axis_angle(&ax, sense * t * theta) * uu * radius + axial * t;
+        let point =
+            |from: &Vec3, t: f64| axis_angle(&DN, sense * t * theta) * from + DN * (t * axial);
         let step = 1.0 / segments as f64;
-        let moved1 = adjust_tangent_point(p1, t1, &point(step));
-        let moved2 = adjust_tangent_point(p2, t2, &point(1.0 - step));
+        let moved1 = adjust_tangent_point(p1, t1, &point(t1, step));
+        let moved2 = adjust_tangent_point(p2, t2, &point(t1, 1.0 - step));
         if !(moved1 || moved2) {
             return length;
         }

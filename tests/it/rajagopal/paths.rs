@@ -6,7 +6,6 @@ use recruit::dynamics::{Workspace, forward_kinematics};
 use recruit::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry, muscle_length};
 
 #[test]
-#[ignore = "known gap, README \"Rajagopal 2016\": the two-wrap gastrocnemius paths differ from OpenSim by up to 1.3e-5 m (76 of 80 muscles match to 1.2e-9 m); the rest is in WrapCylinder's multi-wrap tangency refinement"]
 fn lengths_of_all_80_muscles_match_opensim_on_every_ik_frame() {
     let Some(dir) = folder() else { return };
     let model = scaled_model(&dir);
@@ -55,7 +54,6 @@ fn lengths_of_all_80_muscles_match_opensim_on_every_ik_frame() {
 }
 
 #[test]
-#[ignore = "known gap, README \"Rajagopal 2016\": the two-wrap gastrocnemius moment arms differ from OpenSim's −∂L/∂q by up to 1e-2 m at single frames where recruit's length jumps inside the ±1e-6 difference stencil (OpenSim's reference is smooth there; the other 216 pairs within 1e-7 m)"]
 fn moment_arms_match_minus_dl_dq_of_opensim_lengths() {
     let Some(dir) = folder() else { return };
     let model = scaled_model(&dir);
