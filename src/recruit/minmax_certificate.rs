@@ -32,6 +32,9 @@ pub(crate) struct LexData {
     pub b: BlockData,
     /// Min/max rows: (activity, sign): `sign · a ≤ β` (when `hi > 0`, resp. `lo < 0`).
     pub pm: Vec<(usize, f64)>,
+    /// Activity `k`'s rows are `pm[first[k]..first[k + 1]]` (`n + 1` entries), so that the
+    /// certificate finds them without scanning every row per activity.
+    pub first: Vec<usize>,
 }
 
 impl LexData {
@@ -45,7 +48,9 @@ impl LexData {
     ) {
         self.b.load(problem, block, frame, ub);
         self.pm.clear();
+        self.first.clear();
         for k in 0..self.b.n {
+            self.first.push(self.pm.len());
             if self.b.hi[k] > 0.0 {
                 self.pm.push((k, 1.0));
             }
@@ -53,6 +58,7 @@ impl LexData {
                 self.pm.push((k, -1.0));
             }
         }
+        self.first.push(self.pm.len());
     }
 }
 
@@ -135,12 +141,10 @@ pub(crate) fn certify_level(
         let at_lo = a[k] - d.b.lo[k] <= ep;
         let at_hi = d.b.hi[k] - a[k] <= ep;
         let mut is_det = false;
-        for (r, &(kk, s)) in d.pm.iter().enumerate() {
-            if kk == k {
-                u += s * z[r];
-                if z[r] > DETERMINED {
-                    is_det = true;
-                }
+        for r in d.first[k]..d.first[k + 1] {
+            u += d.pm[r].1 * z[r];
+            if z[r] > DETERMINED {
+                is_det = true;
             }
         }
         if (u > ed && !at_lo) || (u < -ed && !at_hi) {

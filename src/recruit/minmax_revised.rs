@@ -14,9 +14,12 @@
 //! activities' bounds as β moves, and every untied activity's rows against the moving β (a
 //! blocking row ties the activity). A tied activity that β's decrease drives onto its bound
 //! (`a_k = β` at `lo_k > 0`) pins β there: it stays tied, β leaves the basis and may only rise,
-//! and at the optimum β's reduced cost is that row's multiplier. Each step refactors the small basis and recomputes the
-//! basic values from the data (no drift); Dantzig pricing, Harris two-pass ratio test, Bland's
-//! rule after a run of degenerate steps.
+//! and at the optimum β's reduced cost is that row's multiplier. Each step updates the small
+//! basis inverse for the columns that changed (`minmax_basis.rs`) and moves the values along
+//! the step; the basic values are recomputed from the data at every optimum (and every
+//! [`REBASE`] steps), so what is priced and certified does not drift; Dantzig pricing, Harris
+//! two-pass ratio test, Bland's rule after a run of degenerate steps. The loops run over the
+//! free activities only (`free`): a later level has most of them fixed.
 //!
 //! Phase 1 minimises the artificials of `G a = τ` within the bounds (β plays no part); an
 //! infeasible phase 1 is checked as a Farkas certificate from its duals. Phase 2 starts from β
@@ -31,10 +34,13 @@ use super::blocks::Block;
 use super::minmax_certificate::{LexData, certify_level, farkas};
 use super::minmax_simplex::{self, LexOutcome, SimplexScratch};
 use super::problem::{Frame, RecruitProblem};
+use basis::Basis;
+#[cfg(test)]
+use basis::invert3;
 use warm::{Saved, WarmBasis, keep_basis, warm_level, warm_start};
 
 /// Largest block (equilibrium rows) solved by the revised simplex; larger blocks go to the
-/// tableau directly (the basis is inverted densely at every step, `O(m³)`).
+/// tableau directly (the basis inverse is dense, `O(m²)` per update, `minmax_basis.rs`).
 pub(crate) const MAX_ROWS: usize = 8;
 /// Reduced-cost tolerance of the pricing.
 const PRICE_TOL: f64 = 1e-11;
@@ -42,6 +48,9 @@ const PRICE_TOL: f64 = 1e-11;
 const HARRIS_TOL: f64 = 1e-11;
 /// No basis position / no row.
 const NONE: usize = usize::MAX;
+/// Steps after which the basic values are recomputed from the data (between optima, where they
+/// always are).
+const REBASE: usize = 16;
 
 /// Buffers of both shortcuts of one block, and the activities of the last certified solve.
 #[derive(Debug, Default, Clone)]
@@ -103,6 +112,8 @@ pub(crate) struct RevisedScratch {
     /// Sign `s` of the min/max row an activity is tied to (`a_k = s β`), 0 when untied.
     tied: Vec<f64>,
     fixed: Vec<bool>,
+    /// The activities not fixed, in increasing order (what every scan visits).
+    free: Vec<usize>,
     /// Variable at each basis position, and basis position of each variable (`NONE`).
     head: Vec<usize>,
     pos: Vec<usize>,
@@ -111,10 +122,8 @@ pub(crate) struct RevisedScratch {
     /// Index in `data.pm` of each activity's `+` and `−` row (`NONE`: no such row).
     row_p: Vec<usize>,
     row_m: Vec<usize>,
-    /// The basis matrix (row-major, destroyed by the inversion) and its inverse (row `i`:
-    /// basis position `i`).
-    bmat: Vec<f64>,
-    binv: Vec<f64>,
+    /// The basis matrix's columns and its inverse `basis.inv` (row `i`: basis position `i`).
+    basis: Basis,
     /// β's column, duals, entering column and its image `B⁻¹ col`, right-hand side.
     h: Vec<f64>,
     y: Vec<f64>,
@@ -262,8 +271,7 @@ fn prepare(sc: &mut RevisedScratch) {
     reset(&mut sc.sigma, m, 1.0);
     reset(&mut sc.row_p, n, NONE);
     reset(&mut sc.row_m, n, NONE);
-    reset(&mut sc.bmat, m * m, 0.0);
-    reset(&mut sc.binv, m * m, 0.0);
+    sc.basis.size(m);
     for v in [&mut sc.h, &mut sc.y, &mut sc.col, &mut sc.w, &mut sc.rhs] {
         reset(v, m, 0.0);
     }
@@ -290,6 +298,13 @@ fn prepare(sc: &mut RevisedScratch) {
         sc.ub[k] = hi;
         sc.fixed[k] = lo == hi;
     }
+    refresh_free(sc);
+}
+
+/// Lists the activities not fixed (no allocation once sized).
+fn refresh_free(sc: &mut RevisedScratch) {
+    sc.free.clear();
+    sc.free.extend((0..sc.data.b.n).filter(|&k| !sc.fixed[k]));
 }
 
 /// Phase 2 from a feasible point: the level LPs to the end, each optimum certified before its
@@ -299,7 +314,7 @@ fn prepare(sc: &mut RevisedScratch) {
 fn levels(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize, ub: bool) -> LexOutcome {
     let n = sc.data.b.n;
     let mut levels = 0;
-    while sc.fixed.iter().any(|f| !f) {
+    while !sc.free.is_empty() {
         if levels > 0 {
             warm_level(sc, levels);
         }
@@ -347,95 +362,12 @@ fn levels(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize, ub: bool) -
                 sc.ub[k] = sc.x[k];
             }
         }
+        refresh_free(sc);
     }
     LexOutcome::Certified {
         levels,
         pivots: *pivots,
     }
-}
-
-/// Inverse of the `m × m` row-major `a` (destroyed) into `inv`: for `m = 3` (a leg) by the
-/// adjugate, false when `|det|` is below `1e-12` of the product of the column norms (Hadamard's
-/// bound); otherwise by Gauss–Jordan with partial pivoting, false when a pivot is below `1e-11`
-/// of the largest entry. Either way the basic values are recomputed from it and certified.
-fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
-    if m == 3 {
-        return invert3(a, inv);
-    }
-    let scale = a.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
-    if !(scale > 0.0 && scale.is_finite()) {
-        return false;
-    }
-    inv.iter_mut().for_each(|v| *v = 0.0);
-    for i in 0..m {
-        inv[i * m + i] = 1.0;
-    }
-    for c in 0..m {
-        let mut p = c;
-        let mut best = a[c * m + c].abs();
-        for r in c + 1..m {
-            if a[r * m + c].abs() > best {
-                best = a[r * m + c].abs();
-                p = r;
-            }
-        }
-        if best <= 1e-11 * scale {
-            return false;
-        }
-        if p != c {
-            for j in 0..m {
-                a.swap(c * m + j, p * m + j);
-                inv.swap(c * m + j, p * m + j);
-            }
-        }
-        let d = 1.0 / a[c * m + c];
-        for j in 0..m {
-            a[c * m + j] *= d;
-            inv[c * m + j] *= d;
-        }
-        for r in 0..m {
-            if r == c {
-                continue;
-            }
-            let f = a[r * m + c];
-            if f != 0.0 {
-                for j in 0..m {
-                    a[r * m + j] -= f * a[c * m + j];
-                    inv[r * m + j] -= f * inv[c * m + j];
-                }
-            }
-        }
-    }
-    true
-}
-
-/// The 3 × 3 case of [`invert`].
-fn invert3(a: &[f64], inv: &mut [f64]) -> bool {
-    let &[a0, a1, a2, a3, a4, a5, a6, a7, a8] = a else {
-        return false;
-    };
-    let c = [
-        a4 * a8 - a5 * a7,
-        a2 * a7 - a1 * a8,
-        a1 * a5 - a2 * a4,
-        a5 * a6 - a3 * a8,
-        a0 * a8 - a2 * a6,
-        a2 * a3 - a0 * a5,
-        a3 * a7 - a4 * a6,
-        a1 * a6 - a0 * a7,
-        a0 * a4 - a1 * a3,
-    ];
-    let det = a0 * c[0] + a1 * c[3] + a2 * c[6];
-    let norm = |i: usize| (a[i] * a[i] + a[3 + i] * a[3 + i] + a[6 + i] * a[6 + i]).sqrt();
-    let bound = norm(0) * norm(1) * norm(2);
-    if !(det.abs() > 1e-12 * bound && bound.is_finite()) {
-        return false;
-    }
-    let d = 1.0 / det;
-    for (o, ci) in inv.iter_mut().zip(c) {
-        *o = ci * d;
-    }
-    true
 }
 
 /// Column of variable `v` in the equilibrium rows.
@@ -451,9 +383,10 @@ fn column(d: &LexData, h: &[f64], sigma: &[f64], v: usize, out: &mut [f64]) {
     }
 }
 
-/// Builds `h` and inverts the basis. When β is basic and the basis singular (its tied set
-/// changed), β is swapped for a nonbasic artificial (phase 2: held at 0, so nothing moves)
-/// and becomes nonbasic at its value. False when no nonsingular basis is found.
+/// Builds `h` and the basis inverse (updated for the columns that changed, see
+/// `minmax_basis.rs`). When β is basic and the basis singular (its tied set changed), β is
+/// swapped for a nonbasic artificial (phase 2: held at 0, so nothing moves) and becomes
+/// nonbasic at its value. False when no nonsingular basis is found.
 fn factor(sc: &mut RevisedScratch) -> bool {
     let RevisedScratch {
         data,
@@ -461,32 +394,29 @@ fn factor(sc: &mut RevisedScratch) -> bool {
         sigma,
         head,
         pos,
-        bmat,
-        binv,
-        col,
+        basis,
         tied,
         phase1,
+        free,
         ..
     } = sc;
     let (m, n) = (data.b.m, data.b.n);
     h.iter_mut().for_each(|v| *v = 0.0);
-    for k in 0..n {
+    // Only free activities are tied (fixing one unties it).
+    for &k in free.iter() {
         if tied[k] != 0.0 {
             for (he, ge) in h.iter_mut().zip(data.b.col(k)) {
                 *he += tied[k] * ge;
             }
         }
     }
-    let mut fill = |head: &[usize], bmat: &mut [f64]| {
+    let fill = |head: &[usize], next: &mut [f64]| {
         for i in 0..m {
-            column(data, h, sigma, head[i], col);
-            for e in 0..m {
-                bmat[e * m + i] = col[e];
-            }
+            column(data, h, sigma, head[i], &mut next[i * m..(i + 1) * m]);
         }
     };
-    fill(head, bmat);
-    if invert(m, bmat, binv) {
+    fill(head, &mut basis.next);
+    if basis.refactor(m) {
         return true;
     }
     let i = pos[n];
@@ -499,8 +429,8 @@ fn factor(sc: &mut RevisedScratch) -> bool {
             continue;
         }
         head[i] = v;
-        fill(head, bmat);
-        if invert(m, bmat, binv) {
+        fill(head, &mut basis.next);
+        if basis.refactor(m) {
             pos[v] = i;
             pos[n] = NONE;
             return true;
@@ -534,10 +464,10 @@ fn basics(sc: &mut RevisedScratch) {
         }
     }
     for i in 0..m {
-        let row = &sc.binv[i * m..(i + 1) * m];
+        let row = &sc.basis.inv[i * m..(i + 1) * m];
         sc.x[sc.head[i]] = row.iter().zip(&sc.rhs).map(|(b, r)| b * r).sum();
     }
-    for k in 0..n {
+    for &k in &sc.free {
         if sc.tied[k] != 0.0 {
             sc.x[k] = sc.tied[k] * sc.x[n];
         }
@@ -558,11 +488,12 @@ fn duals(sc: &mut RevisedScratch) {
         };
         if c == 1 {
             for e in 0..m {
-                sc.y[e] += sc.binv[i * m + e];
+                sc.y[e] += sc.basis.inv[i * m + e];
             }
         }
     }
-    for k in 0..n {
+    // Read for the free activities only (pricing, the tied rows' multipliers).
+    for &k in &sc.free {
         sc.gy[k] = sc.data.b.col(k).iter().zip(&sc.y).map(|(g, y)| g * y).sum();
     }
 }
@@ -572,8 +503,8 @@ fn price(sc: &RevisedScratch, bland: bool) -> Option<Move> {
     let n = sc.data.b.n;
     let mut best = 0.0;
     let mut pick = None;
-    for k in 0..n {
-        if sc.pos[k] != NONE || sc.fixed[k] {
+    for &k in &sc.free {
+        if sc.pos[k] != NONE {
             continue;
         }
         let (mv, dj) = if sc.tied[k] != 0.0 {
@@ -620,7 +551,7 @@ fn price(sc: &RevisedScratch, bland: bool) -> Option<Move> {
 /// A tied activity at the bound that β's decrease would push it through (`a_k = β` at
 /// `lo_k > 0`, or `a_k = −β` at `hi_k < 0`): β cannot decrease below it.
 fn pinned(sc: &RevisedScratch) -> Option<usize> {
-    (0..sc.data.b.n).find(|&k| {
+    sc.free.iter().copied().find(|&k| {
         (sc.tied[k] > 0.0 && sc.x[k] <= sc.lb[k]) || (sc.tied[k] < 0.0 && sc.x[k] >= sc.ub[k])
     })
 }
@@ -639,7 +570,7 @@ fn rates(sc: &mut RevisedScratch, mv: Move) {
         sc.col.iter_mut().for_each(|c| *c *= s);
     }
     for i in 0..m {
-        let row = &sc.binv[i * m..(i + 1) * m];
+        let row = &sc.basis.inv[i * m..(i + 1) * m];
         sc.w[i] = row.iter().zip(&sc.col).map(|(b, c)| b * c).sum();
     }
     sc.rate.iter_mut().for_each(|r| *r = 0.0);
@@ -652,7 +583,7 @@ fn rates(sc: &mut RevisedScratch, mv: Move) {
         sc.rate[sc.head[i]] = -dir * sc.w[i];
     }
     let rb = sc.rate[n];
-    for k in 0..n {
+    for &k in &sc.free {
         if sc.tied[k] != 0.0 {
             sc.rate[k] = sc.tied[k] * rb;
         }
@@ -683,8 +614,8 @@ fn ratio(sc: &RevisedScratch) -> Option<(Stop, f64)> {
         if sc.phase1 {
             return;
         }
-        for k in 0..n {
-            if sc.tied[k] != 0.0 || sc.fixed[k] {
+        for &k in &sc.free {
+            if sc.tied[k] != 0.0 {
                 continue;
             }
             let rk = sc.rate[k];
@@ -724,15 +655,31 @@ fn ratio(sc: &RevisedScratch) -> Option<(Stop, f64)> {
 fn run(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
     let n = sc.data.b.n;
     let mut degenerate = 0usize;
+    // Steps since the basic values were last recomputed from the data (they move with each
+    // step in between).
+    let mut moved = usize::MAX;
     loop {
         if !factor(sc) {
             return false;
         }
-        basics(sc);
+        if moved >= REBASE {
+            basics(sc);
+            moved = 0;
+        }
         duals(sc);
         let bland = degenerate > 2 * (sc.x.len() + sc.data.pm.len());
-        let Some(mv) = price(sc, bland) else {
-            return true;
+        let mv = match price(sc, bland) {
+            Some(mv) => mv,
+            None if moved > 0 => {
+                // An optimum is priced, and returned, on values from the data.
+                basics(sc);
+                moved = 0;
+                match price(sc, bland) {
+                    Some(mv) => mv,
+                    None => return true,
+                }
+            }
+            None => return true,
         };
         if *pivots >= limit {
             return false;
@@ -778,8 +725,12 @@ fn run(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
             sc.pos[leaving] = NONE;
         }
         degenerate = if step <= 0.0 { degenerate + 1 } else { 0 };
+        moved += 1;
     }
 }
+
+#[path = "minmax_basis.rs"]
+mod basis;
 
 #[path = "minmax_warm.rs"]
 mod warm;
