@@ -29,8 +29,10 @@ pub(super) struct Basis {
     pub(super) inv: Vec<f64>,
     /// Columns `inv` is the inverse of (column-major).
     cols: Vec<f64>,
-    /// Row-major copy destroyed by the inversion from scratch, and `B⁻¹ a` of an update.
+    /// Row-major copy destroyed by the inversion from scratch, the inverse it makes (kept
+    /// apart, so that a singular basis leaves `inv` valid), and `B⁻¹ a` of an update.
     work: Vec<f64>,
+    spare: Vec<f64>,
     u: Vec<f64>,
     valid: bool,
     updates: usize,
@@ -44,6 +46,7 @@ impl Basis {
             &mut self.inv,
             &mut self.cols,
             &mut self.work,
+            &mut self.spare,
         ] {
             v.clear();
             v.resize(m * m, 0.0);
@@ -57,13 +60,17 @@ impl Basis {
     /// Makes `inv` the inverse of `next`: by updates of the current inverse when few columns
     /// changed, else from scratch. False when `next` is singular by [`invert`]'s test.
     pub(super) fn refactor(&mut self, m: usize) -> bool {
-        if self.valid && self.updates < REFRESH {
-            let changed = (0..m).filter(|&i| self.differs(m, i)).count();
-            if changed <= MAX_CHANGED && (0..m).all(|i| !self.differs(m, i) || self.replace(m, i)) {
-                return true;
-            }
+        self.update(m) || self.invert_next(m)
+    }
+
+    /// Makes `inv` the inverse of `next` by updates only; false when that is not possible
+    /// (too many changes or a small pivot), `inv` then still the inverse of `cols`.
+    pub(super) fn update(&mut self, m: usize) -> bool {
+        if !self.valid || self.updates >= REFRESH {
+            return false;
         }
-        self.invert_next(m)
+        let changed = (0..m).filter(|&i| self.differs(m, i)).count();
+        changed <= MAX_CHANGED && (0..m).all(|i| !self.differs(m, i) || self.replace(m, i))
     }
 
     /// Column `i` of `next` is not the one `inv` inverts.
@@ -102,19 +109,21 @@ impl Basis {
         true
     }
 
-    /// Inverts `next` from scratch.
+    /// Inverts `next` from scratch; when it is singular, `inv` stays what it was.
     fn invert_next(&mut self, m: usize) -> bool {
         for i in 0..m {
             for e in 0..m {
                 self.work[e * m + i] = self.next[i * m + e];
             }
         }
-        self.valid = invert(m, &mut self.work, &mut self.inv);
-        if self.valid {
-            self.cols.copy_from_slice(&self.next);
-            self.updates = 0;
+        if !invert(m, &mut self.work, &mut self.spare) {
+            return false;
         }
-        self.valid
+        std::mem::swap(&mut self.inv, &mut self.spare);
+        self.cols.copy_from_slice(&self.next);
+        self.updates = 0;
+        self.valid = true;
+        true
     }
 }
 

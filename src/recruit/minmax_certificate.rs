@@ -35,6 +35,8 @@ pub(crate) struct LexData {
     /// Activity `k`'s rows are `pm[first[k]..first[k + 1]]` (`n + 1` entries), so that the
     /// certificate finds them without scanning every row per activity.
     pub first: Vec<usize>,
+    /// Largest column sum `Σ_e |g_ek|` of `G` (a scale of the dual check).
+    pub gmax: f64,
 }
 
 impl LexData {
@@ -59,6 +61,9 @@ impl LexData {
             }
         }
         self.first.push(self.pm.len());
+        self.gmax = (0..self.b.n)
+            .map(|k| self.b.col(k).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0_f64, f64::max);
     }
 }
 
@@ -77,11 +82,10 @@ pub(crate) fn certify_level(
     let (m, n) = (d.b.m, d.b.n);
     let lmax = lambda.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
     let mut amax = beta.abs();
-    let mut gmax = 0.0_f64;
     for k in 0..n {
         amax = amax.max(a[k].abs());
-        gmax = gmax.max(d.b.col(k).iter().map(|v| v.abs()).sum::<f64>());
     }
+    let gmax = d.gmax;
     let ep = CERT_TOL * amax.max(1.0);
     let ed = CERT_TOL * (gmax * lmax).max(1.0);
     // Primal: equilibrium.

@@ -384,9 +384,11 @@ fn column(d: &LexData, h: &[f64], sigma: &[f64], v: usize, out: &mut [f64]) {
 }
 
 /// Builds `h` and the basis inverse (updated for the columns that changed, see
-/// `minmax_basis.rs`). When β is basic and the basis singular (its tied set changed), β is
-/// swapped for a nonbasic artificial (phase 2: held at 0, so nothing moves) and becomes
-/// nonbasic at its value. False when no nonsingular basis is found.
+/// `minmax_basis.rs`). When β is basic and the basis singular (its tied set changed; for
+/// certain when nothing is tied, `h = 0`, as at the start of a level), β is swapped for a
+/// nonbasic artificial (phase 2: held at 0, so nothing moves) and becomes nonbasic at its
+/// value: the first artificial that an update of the inverse accepts, else the first that the
+/// inversion from scratch accepts. False when no nonsingular basis is found.
 fn factor(sc: &mut RevisedScratch) -> bool {
     let RevisedScratch {
         data,
@@ -416,24 +418,28 @@ fn factor(sc: &mut RevisedScratch) -> bool {
         }
     };
     fill(head, &mut basis.next);
-    if basis.refactor(m) {
+    let i = pos[n];
+    // A zero column: the inversion would refuse it.
+    let beta_zero = i != NONE && h.iter().all(|&v| v == 0.0);
+    if !beta_zero && basis.refactor(m) {
         return true;
     }
-    let i = pos[n];
     if *phase1 || i == NONE {
         return false;
     }
-    for e in 0..m {
-        let v = n + 1 + e;
-        if pos[v] != NONE {
-            continue;
-        }
-        head[i] = v;
-        fill(head, &mut basis.next);
-        if basis.refactor(m) {
-            pos[v] = i;
-            pos[n] = NONE;
-            return true;
+    for full in [false, true] {
+        for e in 0..m {
+            let v = n + 1 + e;
+            if pos[v] != NONE {
+                continue;
+            }
+            head[i] = v;
+            fill(head, &mut basis.next);
+            if (!full && basis.update(m)) || (full && basis.refactor(m)) {
+                pos[v] = i;
+                pos[n] = NONE;
+                return true;
+            }
         }
     }
     head[i] = n;
@@ -597,50 +603,18 @@ fn rates(sc: &mut RevisedScratch, mv: Move) {
 /// Harris two-pass ratio test over the bounds of every moving variable and, in phase 2, the
 /// rows of the untied activities against β: the blocking event and the step.
 fn ratio(sc: &RevisedScratch) -> Option<(Stop, f64)> {
-    let n = sc.data.b.n;
     let rmax = sc.rate.iter().fold(1.0_f64, |a, r| a.max(r.abs()));
     let ptol = 1e-9 * rmax;
-    let rb = sc.rate[n];
-    let beta = sc.x[n];
-    // Every candidate as (event, room, |rate|).
-    let visit = |f: &mut dyn FnMut(Stop, f64, f64)| {
-        for (v, &r) in sc.rate.iter().enumerate() {
-            if r > ptol && sc.ub[v].is_finite() {
-                f(Stop::Bound(v), sc.ub[v] - sc.x[v], r);
-            } else if r < -ptol && sc.lb[v].is_finite() {
-                f(Stop::Bound(v), sc.x[v] - sc.lb[v], -r);
-            }
-        }
-        if sc.phase1 {
-            return;
-        }
-        for &k in &sc.free {
-            if sc.tied[k] != 0.0 {
-                continue;
-            }
-            let rk = sc.rate[k];
-            if sc.row_p[k] != NONE {
-                let sr = rb - rk;
-                if sr < -ptol {
-                    f(Stop::Tie(k, 1.0), beta - sc.x[k], -sr);
-                }
-            }
-            if sc.row_m[k] != NONE {
-                let sr = rb + rk;
-                if sr < -ptol {
-                    f(Stop::Tie(k, -1.0), beta + sc.x[k], -sr);
-                }
-            }
-        }
-    };
     let mut tmax = f64::INFINITY;
-    visit(&mut |_, room, a| tmax = tmax.min((room.max(0.0) + HARRIS_TOL) / a));
+    candidates(sc, ptol, |_, room, a| {
+        tmax = tmax.min((room.max(0.0) + HARRIS_TOL) / a)
+    });
     if !tmax.is_finite() {
         return None;
     }
     let mut pick = None;
     let mut big = 0.0;
-    visit(&mut |ev, room, a| {
+    candidates(sc, ptol, |ev, room, a| {
         let ratio = room.max(0.0) / a;
         if ratio <= tmax && a > big {
             big = a;
@@ -648,6 +622,42 @@ fn ratio(sc: &RevisedScratch) -> Option<(Stop, f64)> {
         }
     });
     pick
+}
+
+/// Every candidate of the ratio test as (event, room, |rate|), rates below `ptol` ignored
+/// (generic, so that both passes inline their closure).
+fn candidates(sc: &RevisedScratch, ptol: f64, mut f: impl FnMut(Stop, f64, f64)) {
+    let n = sc.data.b.n;
+    let rb = sc.rate[n];
+    let beta = sc.x[n];
+    for (v, &r) in sc.rate.iter().enumerate() {
+        if r > ptol && sc.ub[v].is_finite() {
+            f(Stop::Bound(v), sc.ub[v] - sc.x[v], r);
+        } else if r < -ptol && sc.lb[v].is_finite() {
+            f(Stop::Bound(v), sc.x[v] - sc.lb[v], -r);
+        }
+    }
+    if sc.phase1 {
+        return;
+    }
+    for &k in &sc.free {
+        if sc.tied[k] != 0.0 {
+            continue;
+        }
+        let rk = sc.rate[k];
+        if sc.row_p[k] != NONE {
+            let sr = rb - rk;
+            if sr < -ptol {
+                f(Stop::Tie(k, 1.0), beta - sc.x[k], -sr);
+            }
+        }
+        if sc.row_m[k] != NONE {
+            let sr = rb + rk;
+            if sr < -ptol {
+                f(Stop::Tie(k, -1.0), beta + sc.x[k], -sr);
+            }
+        }
+    }
 }
 
 /// The primal simplex of the current phase to optimality. False on the step limit, an
