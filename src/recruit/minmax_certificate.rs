@@ -32,6 +32,11 @@ pub(crate) struct LexData {
     pub b: BlockData,
     /// Min/max rows: (activity, sign): `sign · a ≤ β` (when `hi > 0`, resp. `lo < 0`).
     pub pm: Vec<(usize, f64)>,
+    /// Activity `k`'s rows are `pm[first[k]..first[k + 1]]` (`n + 1` entries), so that the
+    /// certificate finds them without scanning every row per activity.
+    pub first: Vec<usize>,
+    /// Largest column sum `Σ_e |g_ek|` of `G` (a scale of the dual check).
+    pub gmax: f64,
 }
 
 impl LexData {
@@ -45,7 +50,9 @@ impl LexData {
     ) {
         self.b.load(problem, block, frame, ub);
         self.pm.clear();
+        self.first.clear();
         for k in 0..self.b.n {
+            self.first.push(self.pm.len());
             if self.b.hi[k] > 0.0 {
                 self.pm.push((k, 1.0));
             }
@@ -53,6 +60,10 @@ impl LexData {
                 self.pm.push((k, -1.0));
             }
         }
+        self.first.push(self.pm.len());
+        self.gmax = (0..self.b.n)
+            .map(|k| self.b.col(k).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0_f64, f64::max);
     }
 }
 
@@ -71,11 +82,10 @@ pub(crate) fn certify_level(
     let (m, n) = (d.b.m, d.b.n);
     let lmax = lambda.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
     let mut amax = beta.abs();
-    let mut gmax = 0.0_f64;
     for k in 0..n {
         amax = amax.max(a[k].abs());
-        gmax = gmax.max(d.b.col(k).iter().map(|v| v.abs()).sum::<f64>());
     }
+    let gmax = d.gmax;
     let ep = CERT_TOL * amax.max(1.0);
     let ed = CERT_TOL * (gmax * lmax).max(1.0);
     // Primal: equilibrium.
@@ -135,12 +145,10 @@ pub(crate) fn certify_level(
         let at_lo = a[k] - d.b.lo[k] <= ep;
         let at_hi = d.b.hi[k] - a[k] <= ep;
         let mut is_det = false;
-        for (r, &(kk, s)) in d.pm.iter().enumerate() {
-            if kk == k {
-                u += s * z[r];
-                if z[r] > DETERMINED {
-                    is_det = true;
-                }
+        for r in d.first[k]..d.first[k + 1] {
+            u += d.pm[r].1 * z[r];
+            if z[r] > DETERMINED {
+                is_det = true;
             }
         }
         if (u > ed && !at_lo) || (u < -ed && !at_hi) {
