@@ -4,7 +4,7 @@
 Provenance script, run once by hand (the project's build and tests never run Python):
 
     pip install opensim==4.6
-    cd data/reference/opensim_so_rajagopal && python3 make_so_oracle.py [DATA_DIR] [--reuse] [--moment-arms-only]
+    cd data/reference/opensim_so_rajagopal && python3 make_so_oracle.py [DATA_DIR] [--reuse] [--moment-arms-only] [--timing-only]
 
 DATA_DIR defaults to ../../../../shared/data/opensim/rajagopal2016 (the shared data folder
 beside the repository). Same recipe as ../opensim_so/make_so_oracle.py (Gait10dof18musc), for
@@ -205,6 +205,11 @@ def main():
     os.chdir(HERE)
     if "--moment-arms-only" in sys.argv[1:]:
         print(moment_arms(data, os.path.join(HERE, "so_moment_arms.csv")), "pairs")
+        return
+    if "--timing-only" in sys.argv[1:]:
+        # Only so_timing.csv, the 136-frame run (to re-measure on an idle machine).
+        osim.Logger.setLevelString("warn")
+        timing(data, 0, float("nan"), float("nan"))
         return
     setup = os.path.join(HERE, "so_setup.xml")
     write_setup(data, setup)
