@@ -48,6 +48,21 @@ pub(crate) fn kinematics_with_base(
     }
 }
 
+/// The poses alone (`x_parent`, `x_ground`, `rotation`, `origin`) of `bodies` at positions `q`,
+/// every other body's left as it is: after one coordinate of a posture changes, `bodies` are
+/// those it supports (ascending, so parents come first) and the result equals the position
+/// stage of [`forward_kinematics`] at `q` bit for bit. Leaves `joint` and `column` stale.
+pub fn body_poses(model: &Model, ws: &mut Workspace, q: &[f64], bodies: &[usize]) {
+    for &i in bodies {
+        let joint = &model.joints[i - 1];
+        let x = joint.pose(q);
+        ws.x_parent[i] = x;
+        ws.x_ground[i] = x.compose(&ws.x_ground[joint.parent]);
+        ws.rotation[i] = ws.x_ground[i].rotation.transpose();
+        ws.origin[i] = ws.x_ground[i].translation;
+    }
+}
+
 /// `∂x/∂q` for a point fixed on `body` at ground position `x` (needs the position stage): one
 /// column per coordinate, written into `out` (length `nv`); columns outside the body's support
 /// are zero.

@@ -246,13 +246,8 @@ impl Joint {
         }
         bias_lin -= omega.cross(&pdot);
         let rt = rotation.transpose();
-        // ᴹX_F, then into child-body coordinates with the fixed ᶜʰⁱˡᵈX_M = (ᴹX_child)⁻¹.
-        let m_from_f = Transform {
-            rotation: rt,
-            translation,
-        };
         let child_from_m = self.child_offset.inverse();
-        out.child_from_parent = child_from_m.compose(&m_from_f).compose(&self.parent_offset);
+        out.child_from_parent = self.child_from_parent(&child_from_m, rt, translation);
         let mut velocity = Motion::zero();
         for (j, col) in s_f.iter().take(dof).enumerate() {
             let s_m = Motion::new(rt * col.angular, rt * col.linear);
@@ -261,6 +256,46 @@ impl Joint {
         }
         out.velocity = velocity;
         out.bias = child_from_m.apply_motion(&Motion::new(rt * bias_ang, rt * bias_lin));
+    }
+}
+
+impl Joint {
+    /// `ᶜʰⁱˡᵈX_parent` at positions `q` alone: the position stage of [`Joint::evaluate`] with the
+    /// same operations (so the same bits), without the subspace, velocity and bias (what a
+    /// finite difference of a posture needs).
+    pub fn pose(&self, q: &[f64]) -> Transform {
+        let mut rotation = Mat3::identity();
+        for axis in &self.transform.rotations {
+            let phi = axis_value(axis, q);
+            if axis.coordinate.is_none() && phi == 0.0 {
+                continue;
+            }
+            rotation *= axis_angle(&axis.axis, phi);
+        }
+        let mut translation = Vec3::zeros();
+        for axis in &self.transform.translations {
+            translation += axis.axis * axis_value(axis, q);
+        }
+        let child_from_m = self.child_offset.inverse();
+        self.child_from_parent(&child_from_m, rotation.transpose(), translation)
+    }
+
+    /// `ᴹX_F` from the joint's rotation (transposed, `rt`) and translation, then into child-body
+    /// coordinates with the fixed `ᶜʰⁱˡᵈX_M = (ᴹX_child)⁻¹`.
+    fn child_from_parent(&self, child_from_m: &Transform, rt: Mat3, translation: Vec3) -> Transform {
+        let m_from_f = Transform {
+            rotation: rt,
+            translation,
+        };
+        child_from_m.compose(&m_from_f).compose(&self.parent_offset)
+    }
+}
+
+/// The value of one axis's function at `q` (at 0 for an axis without a coordinate).
+fn axis_value(axis: &TransformAxis, q: &[f64]) -> f64 {
+    match axis.coordinate {
+        Some(c) => axis.function.evaluate(q[c]).value,
+        None => axis.function.evaluate(0.0).value,
     }
 }
 

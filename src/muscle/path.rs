@@ -24,7 +24,7 @@
 //! structure of `C` sparse, so recruitment splits a full-body model into its legs (a muscle
 //! from the pelvis to the femur does not act on the pelvis coordinates).
 
-use crate::dynamics::{ExternalLoad, Workspace, forward_kinematics};
+use crate::dynamics::{ExternalLoad, Workspace, body_poses};
 use crate::model::{Model, Muscle, PathPoint, PathPointKind};
 use crate::muscle::wrap::{WrappedPath, wrapped_path};
 use crate::spatial::Vec3;
@@ -50,8 +50,10 @@ pub struct PathWorkspace {
     rigid: Vec<Vec<usize>>,
     /// Whether any muscle of the model wraps.
     any_wraps: bool,
-    /// Forward kinematics at perturbed positions (boxed: only wrapping models use it).
+    /// Poses at perturbed positions (boxed: only wrapping models use it).
     fd: Option<Box<Workspace>>,
+    /// Per coordinate: the bodies it moves (ascending), whose poses a perturbation changes.
+    moved: Vec<Vec<usize>>,
     q_fd: Vec<f64>,
     l_plus: Vec<f64>,
 }
@@ -114,6 +116,13 @@ impl PathWorkspace {
             rigid,
             any_wraps,
             fd: any_wraps.then(|| Box::new(Workspace::new(model))),
+            moved: (0..nv)
+                .map(|c| {
+                    (1..model.bodies.len())
+                        .filter(|&b| model.support(b).contains(&c))
+                        .collect()
+                })
+                .collect(),
             q_fd: vec![0.0; nv],
             l_plus: vec![0.0; model.muscles.len()],
         }
@@ -367,7 +376,7 @@ pub fn muscle_geometry(
         out.moment_arms.column_mut(m).copy_from_slice(&out.scratch);
     }
     if pw.any_wraps {
-        wrap_moment_arms(model, q, pw, out);
+        wrap_moment_arms(model, ws, q, pw, out);
         for (m, support) in pw.wrap_support.iter().enumerate() {
             if !model.path_wraps[m].is_empty() {
                 out.speeds[m] = -support
@@ -388,22 +397,34 @@ pub fn muscle_geometry(
 }
 
 /// `r = −∂L/∂q` of every wrapping muscle by central differences, into `out.moment_arms`.
-fn wrap_moment_arms(model: &Model, q: &[f64], pw: &mut PathWorkspace, out: &mut MuscleGeometry) {
+/// A perturbation of coordinate `c` recomputes the poses of the bodies `c` moves only, from
+/// those of `ws` (forward kinematics at `q`): the same bits as forward kinematics at the
+/// perturbed posture, at a fraction of its cost.
+fn wrap_moment_arms(
+    model: &Model,
+    ws: &Workspace,
+    q: &[f64],
+    pw: &mut PathWorkspace,
+    out: &mut MuscleGeometry,
+) {
     let h = WRAP_DIFFERENCE_STEP;
     let mut fd = pw
         .fd
         .take()
         .expect("a wrapping model has a difference workspace");
+    fd.x_parent.copy_from_slice(&ws.x_parent);
+    fd.x_ground.copy_from_slice(&ws.x_ground);
+    fd.rotation.copy_from_slice(&ws.rotation);
+    fd.origin.copy_from_slice(&ws.origin);
+    pw.q_fd.copy_from_slice(q);
     for c in 0..model.nv() {
         if !pw.wrap_support.iter().any(|s| s.binary_search(&c).is_ok()) {
             continue;
         }
+        let moved = &pw.moved[c];
         for sign in [1.0, -1.0] {
-            pw.q_fd.copy_from_slice(q);
-            pw.q_fd[c] += sign * h;
-            let zeros = std::mem::take(&mut fd.zeros);
-            forward_kinematics(model, &mut fd, &pw.q_fd, &zeros, &zeros);
-            fd.zeros = zeros;
+            pw.q_fd[c] = q[c] + sign * h;
+            body_poses(model, &mut fd, &pw.q_fd, moved);
             for m in 0..model.muscles.len() {
                 if pw.wrap_support[m].binary_search(&c).is_err() {
                     continue;
@@ -415,6 +436,13 @@ fn wrap_moment_arms(model: &Model, q: &[f64], pw: &mut PathWorkspace, out: &mut 
                     out.moment_arms[(c, m)] = -(pw.l_plus[m] - l) / (2.0 * h);
                 }
             }
+        }
+        pw.q_fd[c] = q[c];
+        for &b in moved {
+            fd.x_parent[b] = ws.x_parent[b];
+            fd.x_ground[b] = ws.x_ground[b];
+            fd.rotation[b] = ws.rotation[b];
+            fd.origin[b] = ws.origin[b];
         }
     }
     pw.fd = Some(fd);

@@ -5,6 +5,7 @@
 use crate::spatial::Vec3;
 
 /// `v/|v|` and `|v|`; the zero vector for `|v| = 0`.
+#[inline]
 pub(crate) fn normalize_or_zero(v: Vec3) -> (Vec3, f64) {
     let n = v.norm();
     if n > 0.0 {
@@ -16,6 +17,7 @@ pub(crate) fn normalize_or_zero(v: Vec3) -> (Vec3, f64) {
 
 /// Closest point to `p` on the line through `a` with direction `d` (any length), and its
 /// parameter `t` with `closest = a + t·d`.
+#[inline]
 pub(crate) fn closest_point_on_line(p: &Vec3, a: &Vec3, d: &Vec3) -> (Vec3, f64) {
     let (u, mag) = normalize_or_zero(p - a);
     let (dir, mag2) = normalize_or_zero(*d);
@@ -24,6 +26,7 @@ pub(crate) fn closest_point_on_line(p: &Vec3, a: &Vec3, d: &Vec3) -> (Vec3, f64)
 }
 
 /// Squared distance from `p` to the line through `a` with direction `d`.
+#[inline]
 pub(crate) fn distance_squared_to_line(p: &Vec3, a: &Vec3, d: &Vec3) -> f64 {
     (p - closest_point_on_line(p, a, d).0).norm_squared()
 }
@@ -31,6 +34,7 @@ pub(crate) fn distance_squared_to_line(p: &Vec3, a: &Vec3, d: &Vec3) -> f64 {
 /// The mutually closest points of the lines `p1 p2` and `p3 p4`: `(on 12, s, on 34, t)` with
 /// `s`, `t` the fractions along `p1→p2` and `p3→p4`. `None` for (nearly) parallel lines
 /// (`|d₁ × d₂|² ≤ 1e-5` with unit directions, OpenSim's tolerance).
+#[inline]
 pub(crate) fn closest_points_of_lines(
     p1: &Vec3,
     p2: &Vec3,
@@ -54,6 +58,7 @@ pub(crate) fn closest_points_of_lines(
 
 /// Intersection of the segment `a b` with the plane `n·x + d = 0`, if it lies within the
 /// segment (with OpenSim's 1e-5 tolerance on the fraction and on `n·(b − a)`).
+#[inline]
 pub(crate) fn segment_plane_intersection(a: &Vec3, b: &Vec3, n: &Vec3, d: f64) -> Option<Vec3> {
     let v = b - a;
     let dot = v.dot(n);
@@ -68,6 +73,7 @@ pub(crate) fn segment_plane_intersection(a: &Vec3, b: &Vec3, n: &Vec3, d: f64) -
 }
 
 /// OpenSim's `DSIGN`: +1 for `x ≥ 0`, else −1.
+#[inline]
 pub(crate) fn sign(x: f64) -> i8 {
     if x >= 0.0 { 1 } else { -1 }
 }
