@@ -121,7 +121,7 @@ fn frames(t: &Trial) -> Vec<Frame> {
         balanced: &t.balanced,
     };
     let mut frames = vec![spec.empty_frame(); t.time.len()];
-    assemble(t, &mut FrameWorkspace::new(&t.model), &mut frames);
+    assemble(t, &mut FrameWorkspace::for_balanced(&t.model, &t.balanced), &mut frames);
     frames
 }
 
@@ -169,7 +169,7 @@ fn per_frame(c: &mut Bench) {
                 start.elapsed() / n
             })
         });
-        let mut ws = FrameWorkspace::new(&t.model);
+        let mut ws = FrameWorkspace::for_balanced(&t.model, &t.balanced);
         g.bench_function(format!("{name}/with_geometry"), |b| {
             b.iter_custom(|iters| {
                 let start = Instant::now();
@@ -181,7 +181,7 @@ fn per_frame(c: &mut Bench) {
             })
         });
     }
-    let mut ws = FrameWorkspace::new(&t.model);
+    let mut ws = FrameWorkspace::for_balanced(&t.model, &t.balanced);
     g.bench_function("geometry_only", |b| {
         b.iter_custom(|iters| {
             let start = Instant::now();

@@ -44,8 +44,12 @@ pub struct PathWorkspace {
     nv: usize,
     /// Wrapped-path scratch.
     pub(crate) wrapped: WrappedPath,
-    /// Per muscle with wraps: the coordinates its length depends on (sorted); empty otherwise.
+    /// Per muscle with wraps: the coordinates its length depends on (sorted) and whose moment
+    /// arms are computed; empty otherwise.
     wrap_support: Vec<Vec<usize>>,
+    /// Per muscle with wraps: coordinates its length depends on whose moment arms were not
+    /// asked for ([`PathWorkspace::for_coordinates`]; reported as NaN).
+    skipped: Vec<Vec<usize>>,
     /// Per muscle: coordinates that move its whole path rigidly (its moment arm there is 0).
     rigid: Vec<Vec<usize>>,
     /// Whether any muscle of the model wraps.
@@ -112,6 +116,7 @@ impl PathWorkspace {
             jacobians: vec![Vec3::zeros(); max_points * nv],
             nv,
             wrapped: WrappedPath::with_capacity(max_points, max_wraps),
+            skipped: vec![Vec::new(); wrap_support.len()],
             wrap_support,
             rigid,
             any_wraps,
@@ -126,6 +131,31 @@ impl PathWorkspace {
             q_fd: vec![0.0; nv],
             l_plus: vec![0.0; model.muscles.len()],
         }
+    }
+}
+
+impl PathWorkspace {
+    /// As [`PathWorkspace::new`], for callers that need moment arms about `wanted` coordinates
+    /// only (recruitment: the balanced ones): a wrapping muscle's central differences, two
+    /// wrapped paths per coordinate, skip the others (on Rajagopal the locked subtalar joint,
+    /// which the gastrocnemii's two-wrap paths depend on), and [`muscle_geometry`] reports its
+    /// moment arms there as NaN and leaves them out of its speed, as a locked coordinate does not
+    /// move. A dependent coordinate whose independent one is wanted is kept: its moment arm joins
+    /// the independent one's. Straight muscles' moment arms are analytic and always complete.
+    pub fn for_coordinates(model: &Model, wanted: &[usize]) -> Self {
+        let mut pw = Self::new(model);
+        let keep = |c: usize| {
+            wanted.contains(&c)
+                || model
+                    .couplers
+                    .iter()
+                    .any(|k| k.dependent == c && wanted.contains(&k.independent))
+        };
+        for (support, skipped) in pw.wrap_support.iter_mut().zip(&mut pw.skipped) {
+            skipped.extend(support.iter().copied().filter(|&c| !keep(c)));
+            support.retain(|&c| keep(c));
+        }
+        pw
     }
 }
 
@@ -383,6 +413,9 @@ pub fn muscle_geometry(
                     .iter()
                     .map(|&c| out.moment_arms[(c, m)] * u[c])
                     .sum::<f64>();
+            }
+            for &c in &pw.skipped[m] {
+                out.moment_arms[(c, m)] = f64::NAN;
             }
         }
     }

@@ -61,7 +61,8 @@ pub struct SolveResult {
     pub passive: DMatrix<f64>,
     /// Actuator outputs, frames × actuators (N or N·m).
     pub actuators: DMatrix<f64>,
-    /// Moment arms per frame: frames of nv × muscles.
+    /// Moment arms per frame: frames of nv × muscles (a wrapping muscle's are NaN about the
+    /// coordinates that are not balanced: see [`FrameWorkspace::for_balanced`]).
     pub moment_arms: Vec<DMatrix<f64>>,
     /// Per frame diagnostics.
     pub frames: Vec<FrameInfo>,
@@ -152,7 +153,7 @@ fn solve_from(
     let geos: Vec<Geo> = (0..nf)
         .into_par_iter()
         .map_init(
-            || (FrameWorkspace::new(model), FrameBuffer::new(nv)),
+            || (FrameWorkspace::for_balanced(model, &balanced), FrameBuffer::new(nv)),
             |(ws, fb), f| {
                 fb.load(&kin.q, &kin.u, Some(&kin.udot), f);
                 let mut frame = spec.empty_frame();

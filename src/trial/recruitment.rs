@@ -100,6 +100,16 @@ impl FrameWorkspace {
         }
     }
 
+    /// Buffers for `model` that compute moment arms about the `balanced` coordinates only
+    /// (what [`recruitment_frame`] uses; see [`PathWorkspace::for_coordinates`]): a wrapping
+    /// muscle's moment arms about the others are NaN in [`FrameWorkspace::geometry`].
+    pub fn for_balanced(model: &Model, balanced: &[usize]) -> Self {
+        Self {
+            paths: PathWorkspace::for_coordinates(model, balanced),
+            ..Self::new(model)
+        }
+    }
+
     /// Muscle tension `a·F + F_passive` of muscle `m` for activity `a` at the last instant, N.
     pub fn muscle_force(&self, m: usize, activity: f64) -> f64 {
         activity * self.strength[m] + self.passive[m]
