@@ -274,6 +274,10 @@ pub fn joint_reactions_trial(
                 loads.extend_from_slice(external.get(f).map_or(&[][..], |v| v.as_slice()));
                 mobility.iter_mut().for_each(|m| *m = 0.0);
                 for (m, muscle) in model.muscles.iter().enumerate() {
+                    if forces[(f, m)] == 0.0 {
+                        // No tension, no load (and no wrapped path to compute).
+                        continue;
+                    }
                     path_loads(model, ws, muscle, q, forces[(f, m)], pw, loads);
                     moving_point_generalized_force(
                         model,
