@@ -121,7 +121,11 @@ fn frames(t: &Trial) -> Vec<Frame> {
         balanced: &t.balanced,
     };
     let mut frames = vec![spec.empty_frame(); t.time.len()];
-    assemble(t, &mut FrameWorkspace::for_balanced(&t.model, &t.balanced), &mut frames);
+    assemble(
+        t,
+        &mut FrameWorkspace::for_balanced(&t.model, &t.balanced),
+        &mut frames,
+    );
     frames
 }
 

@@ -282,7 +282,12 @@ impl Joint {
 
     /// `ᴹX_F` from the joint's rotation (transposed, `rt`) and translation, then into child-body
     /// coordinates with the fixed `ᶜʰⁱˡᵈX_M = (ᴹX_child)⁻¹`.
-    fn child_from_parent(&self, child_from_m: &Transform, rt: Mat3, translation: Vec3) -> Transform {
+    fn child_from_parent(
+        &self,
+        child_from_m: &Transform,
+        rt: Mat3,
+        translation: Vec3,
+    ) -> Transform {
         let m_from_f = Transform {
             rotation: rt,
             translation,

@@ -153,7 +153,12 @@ fn solve_from(
     let geos: Vec<Geo> = (0..nf)
         .into_par_iter()
         .map_init(
-            || (FrameWorkspace::for_balanced(model, &balanced), FrameBuffer::new(nv)),
+            || {
+                (
+                    FrameWorkspace::for_balanced(model, &balanced),
+                    FrameBuffer::new(nv),
+                )
+            },
             |(ws, fb), f| {
                 fb.load(&kin.q, &kin.u, Some(&kin.udot), f);
                 let mut frame = spec.empty_frame();

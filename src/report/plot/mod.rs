@@ -14,6 +14,9 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 mod spec;
+mod text_cache;
+
+use text_cache::TextCache;
 
 pub use spec::*;
 
@@ -91,7 +94,7 @@ pub fn render_png(
     check(figure, size)?;
     let mut rgb = vec![255u8; size.0 as usize * size.1 as usize * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        let root = TextCache::new(BitMapBackend::with_buffer(&mut rgb, size)).into_drawing_area();
         draw_and_present(&root, figure, size, path)?;
     }
     write_png(path, &rgb, size)
