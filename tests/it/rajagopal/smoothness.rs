@@ -153,3 +153,67 @@ fn length_departures_from_the_speed_predicted_course_are_listed() {
     }
     assert!(worst_smooth < 1e-3);
 }
+
+#[test]
+fn geometry_for_the_balanced_coordinates_equals_the_full_geometry_there() {
+    // Recruitment's workspace (`PathWorkspace::for_coordinates`) skips a wrapping muscle's
+    // central differences about coordinates it is not asked for (the locked subtalar joint of
+    // the gastrocnemii): on the others its lengths, speeds and moment arms must be the full
+    // geometry's, bit for bit, and the skipped arms NaN, never a silent 0.
+    let Some(dir) = folder() else { return };
+    let model = scaled_model(&dir);
+    let (_, frames) = super::ik_frames(&dir, &model);
+    let independent = model.independent_coordinates();
+    let mut ws = Workspace::new(&model);
+    let mut full = PathWorkspace::new(&model);
+    let mut part = PathWorkspace::for_coordinates(&model, &independent);
+    let (mut g_full, mut g_part) = (MuscleGeometry::new(&model), MuscleGeometry::new(&model));
+    let zeros = vec![0.0; model.nv()];
+    let locked: Vec<usize> = (0..model.nv())
+        .filter(|&c| model.coordinates[c].locked)
+        .collect();
+    let mut skipped = 0;
+    for k in (0..frames.len()).step_by(10) {
+        let q = &frames[k];
+        // Speeds on the unlocked coordinates (a locked one does not move).
+        let u: Vec<f64> = (0..model.nv())
+            .map(|c| {
+                if model.coordinates[c].locked {
+                    0.0
+                } else {
+                    0.3 + 0.01 * c as f64
+                }
+            })
+            .collect();
+        forward_kinematics(&model, &mut ws, q, &u, &zeros);
+        muscle_geometry(&model, &ws, q, &u, &mut full, &mut g_full);
+        muscle_geometry(&model, &ws, q, &u, &mut part, &mut g_part);
+        assert_eq!(g_full.lengths, g_part.lengths, "frame {k}: lengths");
+        assert_eq!(g_full.speeds, g_part.speeds, "frame {k}: speeds");
+        for m in 0..model.muscles.len() {
+            for &c in &independent {
+                assert_eq!(
+                    g_full.moment_arms[(c, m)].to_bits(),
+                    g_part.moment_arms[(c, m)].to_bits(),
+                    "frame {k}: {} about {}",
+                    model.muscles[m].name,
+                    model.coordinates[c].name
+                );
+            }
+            for &c in &locked {
+                let (a, b) = (g_full.moment_arms[(c, m)], g_part.moment_arms[(c, m)]);
+                if a.to_bits() != b.to_bits() {
+                    assert!(
+                        b.is_nan() && !model.path_wraps[m].is_empty() && a != 0.0,
+                        "frame {k}: {} about {}: {a} vs {b}",
+                        model.muscles[m].name,
+                        model.coordinates[c].name
+                    );
+                    skipped += 1;
+                }
+            }
+        }
+    }
+    // The gastrocnemii cross the subtalar joint: their arms there are the ones skipped.
+    assert!(skipped > 0, "no moment arm was skipped");
+}
