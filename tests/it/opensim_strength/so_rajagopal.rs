@@ -14,7 +14,7 @@ use recruit::io::read_external_loads;
 use recruit::model::Model;
 use recruit::motion::Table;
 use recruit::muscle::opensim::OpensimConvention;
-use recruit::muscle::strength::{MuscleParameters, StrengthModel};
+use recruit::muscle::strength::{MuscleParameters, StrengthModel, strength as strength_at};
 use recruit::trial::{FrameSpec, FrameWorkspace};
 use std::path::Path;
 
@@ -23,9 +23,10 @@ use std::path::Path;
 enum WrappingStrength {
     /// recruit's, at its own wrapped length and `dL/dt`.
     Ours,
-    /// SO's own (its force over its activation at each frame): OpenSim evaluates the curves at
-    /// its wrapped path's `getLengtheningSpeed`, which is not the derivative of the length.
-    StaticOptimizations,
+    /// recruit's `opensim` curves at its own wrapped length and at OpenSim's lengthening speed,
+    /// `−Σ r·u` with OpenSim's MomentArmSolver moment arms (`getLengtheningSpeed` of a wrapped
+    /// path), which is not the derivative of the length.
+    AtOpenSimsSpeed,
 }
 
 /// The frames at SO's kinematics with OpenSim's moment arms for the wrapping muscles.
@@ -72,7 +73,6 @@ fn trial(
     let wrapping: Vec<usize> = (0..model.muscles.len())
         .filter(|&m| !model.path_wraps[m].is_empty())
         .collect();
-    let (so_force, so_activation) = (so_table("force"), so_table("activation"));
     let mut ws = FrameWorkspace::new(model);
     let (mut frames, mut strengths) = (Vec::new(), Vec::new());
     for k in 0..kin.rows() {
@@ -84,9 +84,14 @@ fn trial(
             for i in 0..balanced.len() {
                 frame.c[(i, m)] = 0.0;
             }
-            if wrapping_strength == WrappingStrength::StaticOptimizations {
-                let name = &model.muscles[m].name;
-                ws.strength[m] = column(&so_force, name)[k] / column(&so_activation, name)[k];
+            if wrapping_strength == WrappingStrength::AtOpenSimsSpeed {
+                let speed: f64 = -pairs
+                    .iter()
+                    .filter(|p| p.0 == m)
+                    .map(|&(_, row, values)| values[k] * u[balanced[row]])
+                    .sum::<f64>();
+                let length = ws.geometry.lengths[m];
+                ws.strength[m] = strength_at(strength, &params[m], length, speed).strength;
             }
         }
         for &(m, row, values) in &pairs {
@@ -126,18 +131,40 @@ fn strengths_of_the_straight_muscles_are_the_ones_static_optimization_used() {
     let wraps = |m: usize| !model.path_wraps[m].is_empty();
     let (e, at) = worst_strength(&model, &t, &force, &act, |m| !wraps(m));
     let (ew, atw) = worst_strength(&model, &t, &force, &act, wraps);
+    let at_speed = trial(
+        &dir,
+        &model,
+        &as_released(),
+        WrappingStrength::AtOpenSimsSpeed,
+    );
+    let single = |m: usize| model.path_wraps[m].len() == 1;
+    let double = |m: usize| model.path_wraps[m].len() > 1;
+    let (es, ats) = worst_strength(&model, &at_speed, &force, &act, single);
+    let (ed, atd) = worst_strength(&model, &at_speed, &force, &act, double);
     eprintln!(
-        "Rajagopal strength vs SO's force/activation: 38 straight muscles worst {e:.2e} F0 ({at}); 42 wrapping muscles worst {ew:.2e} F0 ({atw})"
+        "Rajagopal strength vs SO's force/activation: 38 straight muscles worst {e:.2e} F0 ({at}); 42 wrapping muscles worst {ew:.2e} F0 at recruit's dL/dt ({atw}); at OpenSim's lengthening speed, 38 one-wrap muscles worst {es:.2e} F0 ({ats}), the 4 two-wrap gastrocnemii {ed:.2e} F0 ({atd})"
     );
     // Straight paths: lengths and speeds are OpenSim's to the files' digits (the .sto keeps 10
-    // digits and a ≥ 0.01). Wrapping paths are not asserted: recruit evaluates them at its own
-    // wrapped length and dL/dt, which differ from OpenSim's (README "Strength as OpenSim
-    // computes it").
+    // digits and a ≥ 0.01).
     assert!(e < 1e-6, "{e:e} of F0: {at}");
+    // One-wrap paths: recruit's curves at its own length (OpenSim's to 1.2e-9 m) and at
+    // OpenSim's lengthening speed −Σ r·u give SO's strengths; at recruit's dL/dt they do not
+    // (README "Strength as OpenSim computes it"): the speed is the whole difference. The
+    // two-wrap gastrocnemii come within 1.4e-2 F0 only: the speed SO used for them is not
+    // −Σ r·u of the moment arms OpenSim reports (README "Static Optimization on Rajagopal").
+    assert!(es < 1e-6, "{es:e} of F0 at OpenSim's speed: {ats}");
+    assert!(
+        ed < ew / 10.0,
+        "two-wrap {ed:e} of F0 at OpenSim's speed vs {ew:e} at dL/dt"
+    );
+    assert!(
+        ew > 1e-3,
+        "{ew:e} of F0 at dL/dt: the two speeds no longer differ?"
+    );
 }
 
 #[test]
-#[ignore = "known gap, README \"Static Optimization on Rajagopal\": with recruit's own strengths of the wrapping muscles (at its dL/dt) gasmed_r differs by 7.4 %, soleus_r 6.4 % of peak; OpenSim's lengthening speed of a wrapped path is not the derivative of its length (gasmed_l at 0.84 s: -0.046 vs -0.010 m/s), and with SO's own strengths for those muscles the match is within 1 % (the next test)"]
+#[ignore = "known gap, README \"Static Optimization on Rajagopal\": with recruit's own strengths of the wrapping muscles (at its dL/dt) gasmed_r differs by 7.4 %, soleus_r 6.4 % of peak; OpenSim's lengthening speed of a wrapped path is not the derivative of its length (gasmed_l at 0.84 s: -0.046 vs -0.010 m/s), and with OpenSim's moment arms and lengthening speeds (−Σ r·u) for those muscles the match is within 1 % (the next test)"]
 fn sum_of_squares_with_opensim_strength_matches_static_optimization_with_physiology() {
     let Some(dir) = crate::rajagopal::folder() else {
         return;
@@ -158,9 +185,9 @@ fn sum_of_squares_with_opensim_strength_matches_static_optimization_with_physiol
 }
 
 /// The whole difference from SO with physiology is OpenSim's two definitions for wrapped
-/// paths: with its moment arms (MomentArmSolver, not −∂L/∂q) and its strengths of the 42
-/// wrapping muscles (at its lengthening speed, not dL/dt), and recruit's own `opensim` strength
-/// of the 38 straight ones, Σa² reproduces SO within 1 % of every muscle's peak force.
+/// paths: with its moment arms (MomentArmSolver, not −∂L/∂q) and its lengthening speed of the
+/// 42 wrapping muscles (`−Σ r·u` with those moment arms, not dL/dt) — recruit's own `opensim`
+/// strength everywhere else — Σa² reproduces SO within 1 % of every muscle's peak force.
 #[test]
 fn with_opensims_wrapped_path_definitions_sum_of_squares_matches_static_optimization_with_physiology()
  {
@@ -172,11 +199,11 @@ fn with_opensims_wrapped_path_definitions_sum_of_squares_matches_static_optimiza
         &dir,
         &model,
         &as_released(),
-        WrappingStrength::StaticOptimizations,
+        WrappingStrength::AtOpenSimsSpeed,
     );
     let rows = compare(&model, &t, &solve(&t), &so_table("force"));
     report(
-        "Rajagopal, as released, OpenSim's moment arms and wrapping strengths, vs SO with physiology",
+        "Rajagopal, as released, OpenSim's moment arms and lengthening speeds of wrapped paths, vs SO with physiology",
         &rows,
     );
     let (n, e, _) = &rows[0];
