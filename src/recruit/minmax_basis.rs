@@ -131,7 +131,7 @@ impl Basis {
 /// adjugate, false when `|det|` is below `1e-12` of the product of the column norms (Hadamard's
 /// bound); otherwise by Gauss–Jordan with partial pivoting, false when a pivot is below `1e-11`
 /// of the largest entry. Either way the basic values are recomputed from it and certified.
-fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
+pub(super) fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
     if m == 3 {
         return invert3(a, inv);
     }

@@ -79,7 +79,7 @@ pub(crate) fn certify_level(
     z: &[f64],
     det: &mut [bool],
 ) -> bool {
-    let (m, n) = (d.b.m, d.b.n);
+    let n = d.b.n;
     let lmax = lambda.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
     let mut amax = beta.abs();
     for k in 0..n {
@@ -88,19 +88,8 @@ pub(crate) fn certify_level(
     let gmax = d.gmax;
     let ep = CERT_TOL * amax.max(1.0);
     let ed = CERT_TOL * (gmax * lmax).max(1.0);
-    // Primal: equilibrium.
-    let tmax = d.b.tau_max();
-    for e in 0..m {
-        let mut r = -d.b.tau[e];
-        let mut mag = d.b.tau[e].abs();
-        for k in 0..n {
-            let v = d.b.g[k * m + e] * a[k];
-            r += v;
-            mag = mag.max(v.abs());
-        }
-        if r.abs() > 1e-10 * mag.max(tmax).max(1.0) {
-            return false;
-        }
+    if !balanced(d, a) {
+        return false;
     }
     // Primal: bounds and min/max rows; dual: z ≥ 0 and complementarity.
     for k in 0..n {
@@ -165,6 +154,26 @@ pub(crate) fn certify_level(
         any |= is_det;
     }
     any
+}
+
+/// Primal check of the equilibrium `G a = τ`, recomputed from the data: every row's residual
+/// within `1e-10` of the row's largest term (or of `max |τ|`, or 1).
+pub(crate) fn balanced(d: &LexData, a: &[f64]) -> bool {
+    let (m, n) = (d.b.m, d.b.n);
+    let tmax = d.b.tau_max();
+    for e in 0..m {
+        let mut r = -d.b.tau[e];
+        let mut mag = d.b.tau[e].abs();
+        for k in 0..n {
+            let v = d.b.g[k * m + e] * a[k];
+            r += v;
+            mag = mag.max(v.abs());
+        }
+        if r.abs() > 1e-10 * mag.max(tmax).max(1.0) {
+            return false;
+        }
+    }
+    true
 }
 
 /// Checks phase-1 multipliers `y` (one per equilibrium row) as a Farkas certificate that

@@ -37,6 +37,7 @@ use super::problem::{Frame, RecruitProblem};
 use basis::Basis;
 #[cfg(test)]
 use basis::invert3;
+use unique::{UniqueScratch, fix_free, full_rank, solve_unique};
 use warm::{Saved, WarmBasis, keep_basis, warm_level, warm_start};
 
 /// Largest block (equilibrium rows) solved by the revised simplex; larger blocks go to the
@@ -143,6 +144,8 @@ pub(crate) struct RevisedScratch {
     saved: Saved,
     /// The last solve was certified from the warm start.
     pub(crate) from_warm: bool,
+    /// Buffers of the levels that the equilibrium alone decides (`minmax_unique.rs`).
+    unique: UniqueScratch,
 }
 
 impl RevisedScratch {
@@ -195,6 +198,15 @@ fn revised(
     let limit = 20 * (2 * m + n + 1 + 2 * sc.data.pm.len());
     let mut pivots = 0;
     sc.from_warm = false;
+    // At most m free activities (the pelvis's residuals): the equilibrium may decide them all.
+    if (0..n).filter(|&k| sc.data.b.lo[k] != sc.data.b.hi[k]).count() <= m {
+        prepare(sc);
+        if solve_unique(sc) {
+            // The next frame that this does not decide starts cold.
+            sc.reset_warm();
+            return LexOutcome::Certified { levels: 1, pivots };
+        }
+    }
     // Whether the later levels may still start from the previous frame's bases: yes when only
     // the first level's start was infeasible, no after a failure on the warm path.
     let mut keep_levels = false;
@@ -315,6 +327,13 @@ fn levels(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize, ub: bool) -
     let n = sc.data.b.n;
     let mut levels = 0;
     while !sc.free.is_empty() {
+        if levels > 0 && full_rank(sc) {
+            // The certified optimum of the level before is the only point left: every free
+            // activity is determined (`minmax_unique.rs`).
+            fix_free(sc);
+            levels += 1;
+            break;
+        }
         if levels > 0 {
             warm_level(sc, levels);
         }
@@ -744,6 +763,9 @@ mod basis;
 
 #[path = "minmax_warm.rs"]
 mod warm;
+
+#[path = "minmax_unique.rs"]
+mod unique;
 
 #[cfg(test)]
 #[path = "minmax_revised_tests.rs"]
