@@ -38,7 +38,7 @@ use basis::Basis;
 #[cfg(test)]
 use basis::invert3;
 use unique::{UniqueScratch, fix_free, full_rank, solve_unique};
-use warm::{Saved, WarmBasis, keep_basis, warm_level, warm_start};
+use warm::{Saved, WarmBasis, keep_basis, repair, violations, warm_level, warm_start};
 
 /// Largest block (equilibrium rows) solved by the revised simplex; larger blocks go to the
 /// tableau directly (the basis inverse is dense, `O(m²)` per update, `minmax_basis.rs`).
@@ -138,6 +138,13 @@ pub(crate) struct RevisedScratch {
     z: Vec<f64>,
     det: Vec<bool>,
     phase1: bool,
+    /// Phase 2's repair of an infeasible warm start (`minmax_warm.rs`, [`warm::repair`]): the
+    /// cost is the sum of infeasibilities, `cost` per variable (`viol`: −1 below its lower
+    /// bound, +1 above its upper bound, 0 inside; rows violated by more than `rtol`).
+    repair: bool,
+    cost: Vec<f64>,
+    viol: Vec<i8>,
+    rtol: f64,
     /// The levels' optima of the last certified solve: the next frame's start.
     warm: WarmBasis,
     /// A level's state before its warm start.
@@ -212,7 +219,13 @@ fn revised(
     let mut keep_levels = false;
     if sc.warm.valid && sc.warm.ub == ub {
         prepare(sc);
-        if warm_start(sc) {
+        // The previous frame's basis, made feasible by a few steps when it is not.
+        let feasible = match warm_start(sc) {
+            Some(true) => true,
+            Some(false) => repair(sc, &mut pivots, limit),
+            None => false,
+        };
+        if feasible {
             let out = levels(sc, &mut pivots, limit, ub);
             if let LexOutcome::Certified { .. } = out {
                 sc.from_warm = true;
@@ -291,6 +304,9 @@ fn prepare(sc: &mut RevisedScratch) {
     reset(&mut sc.rate, nv, 0.0);
     reset(&mut sc.z, sc.data.pm.len(), 0.0);
     reset(&mut sc.det, n, false);
+    reset(&mut sc.cost, nv, 0.0);
+    reset(&mut sc.viol, nv, 0);
+    sc.repair = false;
     // Sized here so that a level's warm start does not allocate.
     reset(&mut sc.saved.x, nv, 0.0);
     reset(&mut sc.saved.head, m, NONE);
@@ -506,14 +522,16 @@ fn duals(sc: &mut RevisedScratch) {
     sc.y.iter_mut().for_each(|v| *v = 0.0);
     for i in 0..m {
         let v = sc.head[i];
-        let c = if sc.phase1 {
-            (v > n) as u8
+        let c = if sc.repair {
+            sc.cost[v]
+        } else if sc.phase1 {
+            (v > n) as u8 as f64
         } else {
-            (v == n) as u8
+            (v == n) as u8 as f64
         };
-        if c == 1 {
+        if c != 0.0 {
             for e in 0..m {
-                sc.y[e] += sc.basis.inv[i * m + e];
+                sc.y[e] += c * sc.basis.inv[i * m + e];
             }
         }
     }
@@ -539,7 +557,11 @@ fn price(sc: &RevisedScratch, bland: bool) -> Option<Move> {
             }
             (Move::Untie(k), dj)
         } else {
-            let dj = -sc.gy[k];
+            let dj = if sc.repair {
+                sc.cost[k] - sc.gy[k]
+            } else {
+                -sc.gy[k]
+            };
             if dj < -PRICE_TOL && sc.x[k] < sc.ub[k] {
                 (Move::Activity(k, 1.0), dj)
             } else if dj > PRICE_TOL && sc.x[k] > sc.lb[k] {
@@ -558,7 +580,7 @@ fn price(sc: &RevisedScratch, bland: bool) -> Option<Move> {
     }
     if !sc.phase1 && sc.pos[n] == NONE {
         let hy: f64 = sc.h.iter().zip(&sc.y).map(|(h, y)| h * y).sum();
-        let dj = 1.0 - hy;
+        let dj = if sc.repair { sc.cost[n] } else { 1.0 } - hy;
         let mv = if dj > PRICE_TOL && sc.x[n] > 0.0 && pinned(sc).is_none() {
             Some(Move::Beta(-1.0))
         } else if dj < -PRICE_TOL {
@@ -650,6 +672,15 @@ fn candidates(sc: &RevisedScratch, ptol: f64, mut f: impl FnMut(Stop, f64, f64))
     let rb = sc.rate[n];
     let beta = sc.x[n];
     for (v, &r) in sc.rate.iter().enumerate() {
+        if sc.repair && sc.viol[v] != 0 {
+            // Outside its bounds: blocks where it comes back to the violated one.
+            if sc.viol[v] < 0 && r > ptol {
+                f(Stop::Bound(v), sc.lb[v] - sc.x[v], r);
+            } else if sc.viol[v] > 0 && r < -ptol {
+                f(Stop::Bound(v), sc.x[v] - sc.ub[v], -r);
+            }
+            continue;
+        }
         if r > ptol && sc.ub[v].is_finite() {
             f(Stop::Bound(v), sc.ub[v] - sc.x[v], r);
         } else if r < -ptol && sc.lb[v].is_finite() {
@@ -664,16 +695,19 @@ fn candidates(sc: &RevisedScratch, ptol: f64, mut f: impl FnMut(Stop, f64, f64))
             continue;
         }
         let rk = sc.rate[k];
-        if sc.row_p[k] != NONE {
-            let sr = rb - rk;
-            if sr < -ptol {
-                f(Stop::Tie(k, 1.0), beta - sc.x[k], -sr);
+        for (row, s) in [(sc.row_p[k], 1.0), (sc.row_m[k], -1.0)] {
+            if row == NONE {
+                continue;
             }
-        }
-        if sc.row_m[k] != NONE {
-            let sr = rb + rk;
-            if sr < -ptol {
-                f(Stop::Tie(k, -1.0), beta + sc.x[k], -sr);
+            // The row's slack β − s·a_k and its rate.
+            let (slack, sr) = (beta - s * sc.x[k], rb - s * rk);
+            if sc.repair && slack < -sc.rtol {
+                // Violated: blocks where it comes back to the row (the activity ties).
+                if sr > ptol {
+                    f(Stop::Tie(k, s), -slack, sr);
+                }
+            } else if sr < -ptol {
+                f(Stop::Tie(k, s), slack, -sr);
             }
         }
     }
@@ -695,10 +729,15 @@ fn run(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
             basics(sc);
             moved = 0;
         }
+        if sc.repair && !violations(sc) {
+            return true;
+        }
         duals(sc);
         let bland = degenerate > 2 * (sc.x.len() + sc.data.pm.len());
         let mv = match price(sc, bland) {
             Some(mv) => mv,
+            // Still infeasible and no move reduces that: the repair failed.
+            None if sc.repair => return false,
             None if moved > 0 => {
                 // An optimum is priced, and returned, on values from the data.
                 basics(sc);
@@ -727,7 +766,13 @@ fn run(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
         };
         let leaving = match ev {
             Stop::Bound(v) => {
-                let bound = if sc.rate[v] > 0.0 { sc.ub[v] } else { sc.lb[v] };
+                let bound = if sc.repair && sc.viol[v] != 0 {
+                    if sc.viol[v] < 0 { sc.lb[v] } else { sc.ub[v] }
+                } else if sc.rate[v] > 0.0 {
+                    sc.ub[v]
+                } else {
+                    sc.lb[v]
+                };
                 sc.x[v] = bound;
                 if v < n && sc.tied[v] != 0.0 && sc.rate[n] < 0.0 {
                     // A tied activity at its bound pins β (`s·a_k ≤ β`, a_k at its bound):

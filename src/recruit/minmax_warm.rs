@@ -2,7 +2,7 @@
 //! basis kept for the next frame of the chunk, tried there when it is still feasible. Nothing
 //! here certifies anything: every level is certified by the caller whichever its start.
 
-use super::{HARRIS_TOL, NONE, RevisedScratch, basics, factor};
+use super::{HARRIS_TOL, NONE, RevisedScratch, basics, factor, run};
 
 /// The optimal bases of the levels of the last certified solve, the next frame's start.
 /// Consecutive frames are close, so a level's basis is usually feasible and nearly optimal for
@@ -40,9 +40,10 @@ pub(super) struct Saved {
 }
 
 /// Phase 2's start from the previous frame's first-level basis on the freshly [`prepare`]d
-/// block: artificials held at 0, then [`try_basis`]. False leaves the cold path to start from
-/// scratch.
-pub(super) fn warm_start(sc: &mut RevisedScratch) -> bool {
+/// block: artificials held at 0, then [`try_basis`]: `Some(true)` feasible, `Some(false)` in
+/// place but infeasible (see [`repair`]), `None` not usable (the cold path starts from
+/// scratch).
+pub(super) fn warm_start(sc: &mut RevisedScratch) -> Option<bool> {
     let (m, n) = (sc.data.b.m, sc.data.b.n);
     for v in n + 1..n + 1 + m {
         sc.ub[v] = 0.0;
@@ -56,15 +57,17 @@ pub(super) fn warm_start(sc: &mut RevisedScratch) -> bool {
 /// kept): its tied set and basis, its nonbasic activities where they were (clamped to this
 /// frame's bounds), the basic values from this frame's data. True when that point is feasible
 /// (bounds and the free activities' min/max rows, to a tolerance far below the certificate's).
-/// On false the state is partly overwritten: the caller restores or starts cold.
-fn try_basis(sc: &mut RevisedScratch, level: usize) -> bool {
+/// `Some(false)`: the basis is in place with its basic values, but they are infeasible;
+/// `None`: no such basis. Unless `Some(true)` the state is partly overwritten: the caller
+/// repairs, restores or starts cold.
+fn try_basis(sc: &mut RevisedScratch, level: usize) -> Option<bool> {
     let (m, n) = (sc.data.b.m, sc.data.b.n);
     if level >= sc.warm.count {
-        return false;
+        return None;
     }
     let w = &sc.warm.levels[level];
     if w.head.len() != m || w.tied.len() != n || !w.head.contains(&n) {
-        return false;
+        return None;
     }
     sc.pos.iter_mut().for_each(|p| *p = NONE);
     for k in 0..n {
@@ -79,7 +82,7 @@ fn try_basis(sc: &mut RevisedScratch, level: usize) -> bool {
             s == 0.0 || sc.row_m[k] != NONE
         };
         if !has_row {
-            return false;
+            return None;
         }
         sc.tied[k] = s;
         sc.x[k] = match w.at[k] {
@@ -90,7 +93,7 @@ fn try_basis(sc: &mut RevisedScratch, level: usize) -> bool {
     }
     for (i, &v) in w.head.iter().enumerate() {
         if v < n && sc.fixed[v] {
-            return false;
+            return None;
         }
         sc.head[i] = v;
         sc.pos[v] = i;
@@ -101,7 +104,7 @@ fn try_basis(sc: &mut RevisedScratch, level: usize) -> bool {
         }
     }
     if !factor(sc) || sc.pos[n] == NONE {
-        return false;
+        return None;
     }
     basics(sc);
     let scale = sc.x.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
@@ -109,7 +112,67 @@ fn try_basis(sc: &mut RevisedScratch, level: usize) -> bool {
     let beta = sc.x[n];
     let inside = (0..sc.x.len()).all(|v| sc.x[v] >= sc.lb[v] - tol && sc.x[v] <= sc.ub[v] + tol);
     let rows = (sc.data.pm.iter()).all(|&(k, s)| sc.fixed[k] || s * sc.x[k] <= beta + tol);
-    inside && rows && beta >= -tol
+    Some(inside && rows && beta >= -tol)
+}
+
+/// Makes an infeasible warm start (`try_basis` gave `Some(false)`) feasible by the primal simplex
+/// on the sum of infeasibilities from that basis (the textbook composite phase 1): each basic
+/// variable outside its bounds costs its distance to them and each violated min/max row its
+/// excess; a violated bound or row blocks a step only where it becomes satisfied, the
+/// satisfied ones stay satisfied. Consecutive frames are close, so the previous optimum is
+/// usually a step or two from feasible and close to optimal, where the cold path's phase 1
+/// from zero and phase 2 from an empty tied set take some thirty. Only the start changes:
+/// phase 2 and its certificates follow. False (the cold path) when a tied activity is outside
+/// its bounds, or when no step reduces the infeasibility within a few steps.
+pub(super) fn repair(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
+    let m = sc.data.b.m;
+    let scale = sc.x.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    let tol = HARRIS_TOL * scale;
+    let tied_out = (sc.free.iter())
+        .any(|&k| sc.tied[k] != 0.0 && (sc.x[k] < sc.lb[k] - tol || sc.x[k] > sc.ub[k] + tol));
+    if tied_out {
+        return false;
+    }
+    sc.repair = true;
+    let cap = limit.min(*pivots + 4 * m + 8);
+    let ok = run(sc, pivots, cap);
+    sc.repair = false;
+    ok
+}
+
+/// The costs of [`repair`] at the current point: true when some basic variable is outside its
+/// bounds or some free untied activity above its row, by more than `HARRIS_TOL` of the values'
+/// scale (as [`try_basis`] tests).
+pub(super) fn violations(sc: &mut RevisedScratch) -> bool {
+    let n = sc.data.b.n;
+    let scale = sc.x.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    let tol = HARRIS_TOL * scale;
+    sc.rtol = tol;
+    sc.cost.iter_mut().for_each(|c| *c = 0.0);
+    sc.viol.iter_mut().for_each(|c| *c = 0);
+    let mut any = false;
+    for v in 0..sc.x.len() {
+        if sc.pos[v] == NONE {
+            continue;
+        }
+        if sc.x[v] < sc.lb[v] - tol {
+            sc.viol[v] = -1;
+            sc.cost[v] = -1.0;
+            any = true;
+        } else if sc.x[v] > sc.ub[v] + tol {
+            sc.viol[v] = 1;
+            sc.cost[v] = 1.0;
+            any = true;
+        }
+    }
+    for &(k, s) in &sc.data.pm {
+        if !sc.fixed[k] && sc.tied[k] == 0.0 && s * sc.x[k] - sc.x[n] > tol {
+            sc.cost[k] += s;
+            sc.cost[n] -= 1.0;
+            any = true;
+        }
+    }
+    any
 }
 
 /// Tries the previous frame's basis of `level` ([`try_basis`]) from a feasible point, and goes
@@ -120,7 +183,7 @@ pub(super) fn warm_level(sc: &mut RevisedScratch, level: usize) {
     }
     let mut saved = std::mem::take(&mut sc.saved);
     saved.store(sc);
-    if !try_basis(sc, level) {
+    if try_basis(sc, level) != Some(true) {
         saved.restore(sc);
     }
     sc.saved = saved;
