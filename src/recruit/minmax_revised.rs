@@ -27,6 +27,15 @@
 //! `certify_level` (`λ = y`, `z_r` of the tied rows) before its determined activities are fixed
 //! at their values (untied, bounds clamped). [`solve`] runs this first and falls back to the
 //! tableau (`minmax_simplex.rs`) when it is not certified, then the caller to Clarabel.
+//!
+//! Two shortcuts keep the work per frame small (each still certified from the data). The
+//! previous frame's first-level basis is the start; when it is slightly infeasible on the new
+//! frame (a basic activity past a bound, an untied one above β: half of Rajagopal's leg
+//! frames), a few steps of the composite phase 1 on the sum of infeasibilities from that basis
+//! ([`warm::repair`]) make it feasible, where starting cold took some thirty steps. And a level
+//! whose free activities' columns have full column rank is decided by the equilibrium alone
+//! (`minmax_unique.rs`): every free activity at once, without a simplex run, on a block of at
+//! most `m` free activities from the start (the pelvis's residuals) as after earlier levels.
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the formulas
 
@@ -151,6 +160,8 @@ pub(crate) struct RevisedScratch {
     saved: Saved,
     /// The last solve was certified from the warm start.
     pub(crate) from_warm: bool,
+    /// ... after repairing it ([`warm::repair`]).
+    pub(crate) repaired: bool,
     /// Buffers of the levels that the equilibrium alone decides (`minmax_unique.rs`).
     unique: UniqueScratch,
 }
@@ -205,8 +216,13 @@ fn revised(
     let limit = 20 * (2 * m + n + 1 + 2 * sc.data.pm.len());
     let mut pivots = 0;
     sc.from_warm = false;
+    sc.repaired = false;
     // At most m free activities (the pelvis's residuals): the equilibrium may decide them all.
-    if (0..n).filter(|&k| sc.data.b.lo[k] != sc.data.b.hi[k]).count() <= m {
+    if (0..n)
+        .filter(|&k| sc.data.b.lo[k] != sc.data.b.hi[k])
+        .count()
+        <= m
+    {
         prepare(sc);
         if solve_unique(sc) {
             // The next frame that this does not decide starts cold.
@@ -220,15 +236,16 @@ fn revised(
     if sc.warm.valid && sc.warm.ub == ub {
         prepare(sc);
         // The previous frame's basis, made feasible by a few steps when it is not.
-        let feasible = match warm_start(sc) {
-            Some(true) => true,
-            Some(false) => repair(sc, &mut pivots, limit),
-            None => false,
+        let (feasible, repaired) = match warm_start(sc) {
+            Some(true) => (true, false),
+            Some(false) => (repair(sc, &mut pivots, limit), true),
+            None => (false, false),
         };
         if feasible {
             let out = levels(sc, &mut pivots, limit, ub);
             if let LexOutcome::Certified { .. } = out {
                 sc.from_warm = true;
+                sc.repaired = repaired;
                 return out;
             }
         } else {
@@ -304,6 +321,7 @@ fn prepare(sc: &mut RevisedScratch) {
     reset(&mut sc.rate, nv, 0.0);
     reset(&mut sc.z, sc.data.pm.len(), 0.0);
     reset(&mut sc.det, n, false);
+    sc.unique.size(m);
     reset(&mut sc.cost, nv, 0.0);
     reset(&mut sc.viol, nv, 0);
     sc.repair = false;

@@ -103,6 +103,7 @@ fn warm_start_from_the_previous_frame_matches_the_cold_start_with_fewer_steps() 
         let mut warm = vec![RevisedScratch::default(); coupled.len()];
         let mut cold = vec![RevisedScratch::default(); coupled.len()];
         let (mut steps_warm, mut steps_cold, mut from_warm, mut total) = (0, 0, 0, 0);
+        let mut repaired = 0;
         for f in &frames {
             for (bi, b) in coupled.iter().enumerate() {
                 cold[bi].reset_warm();
@@ -123,12 +124,13 @@ fn warm_start_from_the_previous_frame_matches_the_cold_start_with_fewer_steps() 
                 steps_cold += pc;
                 steps_warm += pw;
                 from_warm += warm[bi].from_warm as usize;
+                repaired += warm[bi].repaired as usize;
                 total += 1;
             }
         }
         println!(
-            "{opt:?} ub {ub}: {total} blocks, {from_warm} from the warm start, steps per block \
-             {:.2} cold, {:.2} warm",
+            "{opt:?} ub {ub}: {total} blocks, {from_warm} from the warm start ({repaired} \
+             repaired), steps per block {:.2} cold, {:.2} warm",
             steps_cold as f64 / total as f64,
             steps_warm as f64 / total as f64
         );
@@ -204,6 +206,56 @@ fn revised_matches_the_tableau_on_random_problems() {
         revised_only_failed * 50 <= cases,
         "the revised simplex left {revised_only_failed} of {cases} to the tableau"
     );
+}
+
+#[test]
+fn blocks_that_the_equilibrium_decides_in_one_level_match_the_tableau() {
+    // Square blocks (n = m, as the pelvis's residuals): the equilibrium alone decides the
+    // activities, one level without a simplex run when they are within their bounds; a
+    // repeated column (rank deficient) must not be taken as decided.
+    let mut rng = Rng::new(11);
+    let mut rs = RevisedScratch::default();
+    let mut ts = SimplexScratch::default();
+    let (mut one_level, mut agree) = (0, 0);
+    for case in 0..300 {
+        let m = 1 + case % 6;
+        let (mut p, mut f) = random_bounded(&mut rng, m, m, 0);
+        f.tau *= [0.1, 0.5, 2.0][case % 3];
+        // (A zero first column would make both zero: β = 0 then decides everything at once.)
+        let twins = case % 5 == 4 && m > 1 && f.c.column(0).iter().any(|&v| v != 0.0);
+        if twins {
+            let first: Vec<f64> = f.c.column(0).iter().copied().collect();
+            f.c.column_mut(1).copy_from_slice(&first);
+            let names = (0..m).map(|i| format!("q{i}")).collect();
+            p = RecruitProblem::from_frames(names, p.unknowns().to_vec(), std::slice::from_ref(&f))
+                .unwrap();
+        }
+        let b = &blocks::whole(&p).blocks[0];
+        for ub in [true, false] {
+            rs.reset_warm();
+            let (r, t, d) = both(&p, b, &f, ub, &mut rs, &mut ts);
+            if let (LexOutcome::Certified { levels, pivots }, LexOutcome::Certified { .. }) = (r, t)
+            {
+                assert!(d < 1e-8, "case {case} ub {ub}: differ by {d:e}");
+                agree += 1;
+                // A cold start takes phase-1 steps: none, on one level, is the shortcut.
+                if levels == 1 && pivots == 0 {
+                    one_level += 1;
+                    assert!(
+                        !twins,
+                        "case {case}: a rank-deficient block decided at once"
+                    );
+                }
+            } else {
+                assert!(
+                    !certified(r) || !matches!(t, LexOutcome::InfeasibleCertified),
+                    "case {case} ub {ub}: revised {r:?}, tableau {t:?}"
+                );
+            }
+        }
+    }
+    println!("{agree} certified by both, {one_level} decided by the equilibrium at once");
+    assert!(one_level > 100, "only {one_level} decided at once");
 }
 
 #[test]

@@ -14,8 +14,8 @@
 //! where the point is new), as every level optimum is.
 
 use super::super::minmax_certificate::balanced;
-use super::basis::invert;
 use super::RevisedScratch;
+use super::basis::invert;
 
 /// Buffers of the rank proof.
 #[derive(Debug, Default, Clone)]
@@ -27,6 +27,18 @@ pub(super) struct UniqueScratch {
     /// `A = G_{R,F}` row-major (destroyed by the inversion) and its inverse `X`.
     a: Vec<f64>,
     x: Vec<f64>,
+}
+
+impl UniqueScratch {
+    /// Reserves the buffers for `m` rows, so that no later frame allocates.
+    pub(super) fn size(&mut self, m: usize) {
+        for v in [&mut self.elim, &mut self.a, &mut self.x] {
+            v.clear();
+            v.reserve(m * m);
+        }
+        self.rows.clear();
+        self.rows.reserve(m);
+    }
 }
 
 /// True when the free activities' columns have full column rank, proved as the module says;

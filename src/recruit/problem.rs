@@ -86,6 +86,24 @@ pub struct RecruitProblem {
     /// For each unknown, its structural rows (coordinates), sorted.
     columns: Vec<Vec<usize>>,
     excluded: Vec<bool>,
+    /// `allowed[j·ncoord + c]`: a frame may have a nonzero `C[(c, j)]` (c in unknown j's
+    /// pattern, or excluded), laid out as `C` is, so that [`check_frame`](Self::check_frame)
+    /// checks a whole frame in one pass.
+    allowed: Vec<bool>,
+}
+
+/// The [`RecruitProblem::allowed`] mask of `columns` and `excluded`.
+fn allowed_mask(columns: &[Vec<usize>], excluded: &[bool]) -> Vec<bool> {
+    let m = excluded.len();
+    let mut allowed = Vec::with_capacity(m * columns.len());
+    for col in columns {
+        let start = allowed.len();
+        allowed.extend_from_slice(excluded);
+        for &c in col {
+            allowed[start + c] = true;
+        }
+    }
+    allowed
 }
 
 impl RecruitProblem {
@@ -144,11 +162,13 @@ impl RecruitProblem {
             col.sort_unstable();
             col.dedup();
         }
+        let excluded = vec![false; ncoord];
         Ok(RecruitProblem {
             coordinate_names,
             unknowns,
+            allowed: allowed_mask(&columns, &excluded),
             columns,
-            excluded: vec![false; ncoord],
+            excluded,
         })
     }
 
@@ -182,6 +202,7 @@ impl RecruitProblem {
         match self.excluded.get_mut(index) {
             Some(e) => {
                 *e = true;
+                self.allowed = allowed_mask(&self.columns, &self.excluded);
                 Ok(())
             }
             None => Err(RecruitError::DimensionMismatch {
@@ -250,6 +271,18 @@ impl RecruitProblem {
             time: f.time,
             what,
         };
+        // One branch-free pass over the frame (every entry finite, nonzero only where allowed);
+        // on failure the loops below find the first offending entry for the message.
+        let mut ok = f.time.is_finite();
+        for &t in f.tau.iter() {
+            ok &= t.is_finite();
+        }
+        for (&v, &a) in f.c.as_slice().iter().zip(&self.allowed) {
+            ok &= v.is_finite() & (a | (v == 0.0));
+        }
+        if ok {
+            return Ok(());
+        }
         if !f.time.is_finite() {
             return Err(nf("time".into()));
         }
@@ -261,10 +294,16 @@ impl RecruitProblem {
                 )));
             }
         }
+        // Column-major: column j of C is `cs[j m .. (j + 1) m]`. A zero entry is finite and
+        // allowed anywhere; the pattern is sorted, so it is walked along with the rows.
+        let cs = f.c.as_slice();
         for j in 0..n {
             let col = &self.columns[j];
-            for c in 0..m {
-                let v = f.c[(c, j)];
+            let mut next = 0;
+            for (c, &v) in cs[j * m..(j + 1) * m].iter().enumerate() {
+                if v == 0.0 {
+                    continue;
+                }
                 if !v.is_finite() {
                     return Err(nf(format!(
                         "moment arm × strength of '{}' about coordinate '{}' ({v}): check its path \
@@ -272,7 +311,13 @@ impl RecruitProblem {
                         self.unknowns[j].name, self.coordinate_names[c]
                     )));
                 }
-                if v != 0.0 && !self.excluded[c] && col.binary_search(&c).is_err() {
+                if self.excluded[c] {
+                    continue;
+                }
+                while next < col.len() && col[next] < c {
+                    next += 1;
+                }
+                if col.get(next) != Some(&c) {
                     return Err(RecruitError::OutsidePattern {
                         frame: k,
                         time: f.time,
