@@ -49,6 +49,18 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// Copies the poses (`x_parent`, `x_ground`, `rotation`, `origin`) of `bodies` from `from`,
+    /// a workspace of the same model: what [`crate::dynamics::body_poses`] starts from and
+    /// restores.
+    pub fn copy_poses(&mut self, from: &Workspace, bodies: impl IntoIterator<Item = usize>) {
+        for b in bodies {
+            self.x_parent[b] = from.x_parent[b];
+            self.x_ground[b] = from.x_ground[b];
+            self.rotation[b] = from.rotation[b];
+            self.origin[b] = from.origin[b];
+        }
+    }
+
     /// Allocates a workspace sized for `model`.
     pub fn new(model: &Model) -> Self {
         let nb = model.bodies.len();

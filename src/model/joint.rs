@@ -257,9 +257,7 @@ impl Joint {
         out.velocity = velocity;
         out.bias = child_from_m.apply_motion(&Motion::new(rt * bias_ang, rt * bias_lin));
     }
-}
 
-impl Joint {
     /// `ᶜʰⁱˡᵈX_parent` at positions `q` alone: the position stage of [`Joint::evaluate`] with the
     /// same operations (so the same bits), without the subspace, velocity and bias (what a
     /// finite difference of a posture needs).

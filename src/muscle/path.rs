@@ -132,9 +132,7 @@ impl PathWorkspace {
             l_plus: vec![0.0; model.muscles.len()],
         }
     }
-}
 
-impl PathWorkspace {
     /// As [`PathWorkspace::new`], for callers that need moment arms about `wanted` coordinates
     /// only (recruitment: the balanced ones): a wrapping muscle's central differences, two
     /// wrapped paths per coordinate, skip the others (on Rajagopal the locked subtalar joint,
@@ -445,10 +443,7 @@ fn wrap_moment_arms(
         .fd
         .take()
         .expect("a wrapping model has a difference workspace");
-    fd.x_parent.copy_from_slice(&ws.x_parent);
-    fd.x_ground.copy_from_slice(&ws.x_ground);
-    fd.rotation.copy_from_slice(&ws.rotation);
-    fd.origin.copy_from_slice(&ws.origin);
+    fd.copy_poses(ws, 0..model.bodies.len());
     pw.q_fd.copy_from_slice(q);
     for c in 0..model.nv() {
         if !pw.wrap_support.iter().any(|s| s.binary_search(&c).is_ok()) {
@@ -471,12 +466,7 @@ fn wrap_moment_arms(
             }
         }
         pw.q_fd[c] = q[c];
-        for &b in moved {
-            fd.x_parent[b] = ws.x_parent[b];
-            fd.x_ground[b] = ws.x_ground[b];
-            fd.rotation[b] = ws.rotation[b];
-            fd.origin[b] = ws.origin[b];
-        }
+        fd.copy_poses(ws, moved.iter().copied());
     }
     pw.fd = Some(fd);
 }

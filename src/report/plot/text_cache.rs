@@ -17,11 +17,9 @@ use plotters_backend::{
     FontTransform,
 };
 
-/// What a label's pixels depend on.
-#[derive(Clone, PartialEq, Eq, Hash)]
-struct Key {
-    text: String,
-    family: String,
+/// What a label's pixels depend on besides its text.
+#[derive(Clone, Copy, PartialEq)]
+struct Look {
     style: u8,
     size_bits: u64,
     rgb: (u8, u8, u8),
@@ -29,8 +27,34 @@ struct Key {
     rotation: u8,
 }
 
-/// A rasterised label: its layout box and its pixels relative to the origin `(0, 0)`.
+impl Look {
+    fn of<S: BackendTextStyle>(style: &S) -> Self {
+        let color = style.color();
+        Self {
+            style: match style.style() {
+                FontStyle::Normal => 0,
+                FontStyle::Italic => 1,
+                FontStyle::Oblique => 2,
+                FontStyle::Bold => 3,
+            },
+            size_bits: style.size().to_bits(),
+            rgb: color.rgb,
+            alpha_bits: color.alpha.to_bits(),
+            rotation: match style.transform() {
+                FontTransform::None => 0,
+                FontTransform::Rotate90 => 1,
+                FontTransform::Rotate180 => 2,
+                FontTransform::Rotate270 => 3,
+            },
+        }
+    }
+}
+
+/// A rasterised label: its font family and look, its layout box and its pixels relative to
+/// the origin `(0, 0)`.
 struct Label {
+    family: String,
+    look: Look,
     layout: ((i32, i32), (i32, i32)),
     pixels: Vec<(i32, i32, BackendColor)>,
 }
@@ -38,7 +62,8 @@ struct Label {
 /// `inner` with a per-backend cache of rasterised labels (see the module docs).
 pub(super) struct TextCache<B> {
     inner: B,
-    labels: HashMap<Key, Label>,
+    /// Per text, its renderings (a handful: the same text in another size or colour).
+    labels: HashMap<String, Vec<Label>>,
 }
 
 impl<B: DrawingBackend> TextCache<B> {
@@ -50,49 +75,43 @@ impl<B: DrawingBackend> TextCache<B> {
     }
 }
 
-/// The cached label for `text` in `style`, rasterised on first use.
+/// The cached label for `text` in `style`, rasterised on first use (a lookup allocates
+/// nothing).
 fn label<'m, S: BackendTextStyle, E: std::error::Error + Send + Sync>(
-    labels: &'m mut HashMap<Key, Label>,
+    labels: &'m mut HashMap<String, Vec<Label>>,
     text: &str,
     style: &S,
 ) -> Result<&'m Label, DrawingErrorKind<E>> {
-    let color = style.color();
-    let key = Key {
-        text: text.to_string(),
-        family: style.family().as_str().to_string(),
-        style: match style.style() {
-            FontStyle::Normal => 0,
-            FontStyle::Italic => 1,
-            FontStyle::Oblique => 2,
-            FontStyle::Bold => 3,
-        },
-        size_bits: style.size().to_bits(),
-        rgb: color.rgb,
-        alpha_bits: color.alpha.to_bits(),
-        rotation: match style.transform() {
-            FontTransform::None => 0,
-            FontTransform::Rotate90 => 1,
-            FontTransform::Rotate180 => 2,
-            FontTransform::Rotate270 => 3,
-        },
-    };
-    if let std::collections::hash_map::Entry::Vacant(slot) = labels.entry(key.clone()) {
-        let font_error = |e| DrawingErrorKind::FontError(Box::new(e));
-        let layout = style.layout_box(text).map_err(font_error)?;
-        let mut pixels = Vec::new();
-        style
-            .draw(text, (0, 0), |x, y, c| {
-                // A pixel of no coverage leaves the image as it is (the bitmap backend returns
-                // at alpha ≤ 0): not kept.
-                if c.alpha > 0.0 {
-                    pixels.push((x, y, c));
-                }
-                Ok::<(), DrawingErrorKind<E>>(())
-            })
-            .map_err(font_error)??;
-        slot.insert(Label { layout, pixels });
+    let look = Look::of(style);
+    let family = style.family();
+    let found = labels.get(text).and_then(|v| {
+        v.iter()
+            .position(|l| l.look == look && l.family == family.as_str())
+    });
+    if let Some(i) = found {
+        return Ok(&labels[text][i]);
     }
-    Ok(&labels[&key])
+    let font_error = |e| DrawingErrorKind::FontError(Box::new(e));
+    let layout = style.layout_box(text).map_err(font_error)?;
+    let mut pixels = Vec::new();
+    style
+        .draw(text, (0, 0), |x, y, c| {
+            // A pixel of no coverage leaves the image as it is (the bitmap backend returns at
+            // alpha ≤ 0): not kept.
+            if c.alpha > 0.0 {
+                pixels.push((x, y, c));
+            }
+            Ok::<(), DrawingErrorKind<E>>(())
+        })
+        .map_err(font_error)??;
+    let renderings = labels.entry(text.to_string()).or_default();
+    renderings.push(Label {
+        family: family.as_str().to_string(),
+        look,
+        layout,
+        pixels,
+    });
+    Ok(renderings.last().expect("just pushed"))
 }
 
 impl<B: DrawingBackend> DrawingBackend for TextCache<B> {
