@@ -535,7 +535,7 @@ fn solve(a: SolveArgs) -> Result<ExitCode> {
         setup.samples = Some(n.get());
     }
     let out = a.out.clone().unwrap_or_else(|| setup.output_dir.clone());
-    let (result, files) = in_run_dir(&out, "recruit solve", |dir| {
+    let ((result, s), files) = in_run_dir(&out, "recruit solve", |dir| {
         let result = pipeline::run_solve(&setup)?;
         print_warnings(&result.warnings);
         let options = pipeline::SolveWriteOptions {
@@ -543,11 +543,18 @@ fn solve(a: SolveArgs) -> Result<ExitCode> {
             sto: setup.sto,
             plot_muscles: a.plot_muscles,
         };
-        let files = pipeline::write_solve_outputs_with(&result, dir, &options)?;
-        Ok((result, files))
+        // The summary printed below is computed while the files are written.
+        let (files, summary) = rayon::join(
+            || pipeline::write_solve_outputs_with(&result, dir, &options),
+            || result.summary(),
+        );
+        Ok(((result, summary), files?))
     })?;
-    let s = result.summary();
-    println!(
+    // One write to stdout for the whole report.
+    use std::fmt::Write as _;
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
         "{}: {} samples {:.4}-{:.4} s, criterion {}, {} muscles + {} actuators",
         setup.name,
         s.samples,
@@ -557,7 +564,8 @@ fn solve(a: SolveArgs) -> Result<ExitCode> {
         result.model.muscles.len(),
         result.model.actuators.len()
     );
-    println!(
+    let _ = writeln!(
+        text,
         "  solved {} / failed {} / overloaded {} frames; max residual {:.1e}; recruitment {:.0} µs per frame",
         s.frames_solved,
         s.frames_failed,
@@ -566,12 +574,16 @@ fn solve(a: SolveArgs) -> Result<ExitCode> {
         s.recruitment_us_per_frame
     );
     for m in &s.muscles {
-        println!(
+        let _ = writeln!(
+            text,
             "  {:<14} peak {:8.1} N  mean {:7.1} N  peak activity {:.3}",
             m.name, m.peak_force, m.mean_force, m.peak_activity
         );
     }
-    print_files(&files);
+    for f in &files {
+        let _ = writeln!(text, "wrote {}", f.display());
+    }
+    print!("{text}");
     if s.frames_solved == 0 {
         eprintln!(
             "error: no frame could be solved (exit status {EXIT_NOTHING_SOLVED}); the reasons are above and in summary.json"

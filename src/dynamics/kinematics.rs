@@ -48,6 +48,26 @@ pub(crate) fn kinematics_with_base(
     }
 }
 
+/// The acceleration stage of [`kinematics_with_base`] alone, over the joint states and
+/// velocities already in `ws` (from it, at the same `q` and `u`): the same operations, so the
+/// same bits as the full pass with `udot` and `a0`.
+pub(crate) fn accelerations_with_base(model: &Model, ws: &mut Workspace, udot: &[f64], a0: Motion) {
+    ws.acceleration[0] = a0;
+    for (k, joint) in model.joints.iter().enumerate() {
+        let i = k + 1;
+        let p = joint.parent;
+        let js = &ws.joint[k];
+        let v = ws.velocity[i];
+        let mut a = js.child_from_parent.apply_motion(&ws.acceleration[p])
+            + js.bias
+            + v.cross_motion(&js.velocity);
+        for (j, c) in joint.coordinates.clone().enumerate() {
+            a += js.subspace[j].scale(udot[c]);
+        }
+        ws.acceleration[i] = a;
+    }
+}
+
 /// The poses alone (`x_parent`, `x_ground`, `rotation`, `origin`) of `bodies` at positions `q`,
 /// every other body's left as it is: after one coordinate of a posture changes, `bodies` are
 /// those it supports (ascending, so parents come first) and the result equals the position

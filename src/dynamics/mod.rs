@@ -11,5 +11,5 @@ mod workspace;
 pub use crba::crba;
 pub use forward::{CholeskyError, forward_dynamics};
 pub use kinematics::{body_poses, forward_kinematics, integrate, point_jacobian, point_velocity};
-pub use rnea::{ExternalLoad, bias_forces, rnea};
+pub use rnea::{ExternalLoad, bias_forces, rnea, rnea_after_kinematics};
 pub use workspace::Workspace;

@@ -1,7 +1,7 @@
 //! Recursive Newton–Euler inverse dynamics (Featherstone 2008, Table 5.1).
 
 use super::Workspace;
-use super::kinematics::kinematics_with_base;
+use super::kinematics::{accelerations_with_base, kinematics_with_base};
 use crate::model::Model;
 use crate::spatial::{Force, Motion, Vec3};
 
@@ -39,6 +39,28 @@ pub fn rnea(
 ) {
     let a0 = Motion::new(Vec3::zeros(), -model.gravity);
     kinematics_with_base(model, ws, q, u, udot, a0);
+    force_pass(model, ws, external);
+}
+
+/// [`rnea`] when `ws` already holds the position and velocity stages of
+/// [`crate::dynamics::forward_kinematics`] at the same `q` and `u` (with any accelerations):
+/// the joints are not evaluated again, only the accelerations are recomputed (with gravity),
+/// then the force pass. The same operations on the same values as [`rnea`], so the same bits;
+/// the per-frame callers (recruitment frames, joint reactions) evaluate the joints once instead
+/// of twice.
+pub fn rnea_after_kinematics(
+    model: &Model,
+    ws: &mut Workspace,
+    udot: &[f64],
+    external: &[ExternalLoad],
+) {
+    let a0 = Motion::new(Vec3::zeros(), -model.gravity);
+    accelerations_with_base(model, ws, udot, a0);
+    force_pass(model, ws, external);
+}
+
+/// The force pass of [`rnea`] over the kinematics in `ws`.
+fn force_pass(model: &Model, ws: &mut Workspace, external: &[ExternalLoad]) {
     let nb = model.bodies.len();
     ws.joint_force[0] = Force::zero();
     for i in 1..nb {

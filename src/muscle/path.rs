@@ -556,6 +556,15 @@ pub fn moving_point_generalized_force(
     pw: &mut PathWorkspace,
     tau: &mut [f64],
 ) {
+    // Most muscles have no moving point: nothing to add, and no path to collect again (the
+    // joint reactions call this for every tensed muscle of every frame).
+    if !muscle
+        .path
+        .iter()
+        .any(|p| matches!(p.kind, PathPointKind::Moving { .. }))
+    {
+        return;
+    }
     collect_points(model, ws, &muscle.path, q, pw);
     let n = pw.points.len();
     for k in 0..n {

@@ -15,7 +15,7 @@
 //! translates, e.g. the knee of Gait10dof18musc). The reaction on the parent is the negative of
 //! that on the child, its moment taken about F.
 
-use crate::dynamics::{ExternalLoad, Workspace, forward_kinematics, rnea};
+use crate::dynamics::{ExternalLoad, Workspace, forward_kinematics, rnea_after_kinematics};
 use crate::model::Model;
 use crate::motion::Kinematics;
 use crate::muscle::path::{PathWorkspace, moving_point_generalized_force, path_loads};
@@ -295,7 +295,8 @@ pub fn joint_reactions_trial(
                         mobility[c] += acols[(c, k)] * actuators[(f, k)];
                     }
                 }
-                rnea(model, ws, q, u, a, loads);
+                // The joints were evaluated at (q, u) above; the path loads only read `ws`.
+                rnea_after_kinematics(model, ws, a, loads);
                 // Newton–Euler check: what remains on each balanced coordinate after the
                 // applied muscle forces must be exactly the mobility forces.
                 let residual = balanced

@@ -3,7 +3,7 @@
 //! (continuous-time recruitment at the integrator's instants, finite-difference samples) and
 //! scripts all call [`recruitment_frame`].
 
-use crate::dynamics::{ExternalLoad, Workspace, forward_kinematics, rnea};
+use crate::dynamics::{ExternalLoad, Workspace, forward_kinematics, rnea_after_kinematics};
 use crate::model::Model;
 use crate::muscle::path::{MuscleGeometry, PathWorkspace, muscle_geometry};
 use crate::muscle::strength::{MuscleParameters, StrengthModel, strength};
@@ -120,7 +120,7 @@ impl FrameWorkspace {
 /// accelerations `udot` (SI, length nv): forward kinematics, muscle geometry, strengths and
 /// passive forces ([`strength`]), actuator columns, external loads (`loads` fills the vector
 /// given; the workspace holds forward kinematics at `q` when it is called), inverse dynamics
-/// ([`rnea`], projected onto the independent coordinates when the model has couplers), then on
+/// ([`crate::dynamics::rnea`], projected onto the independent coordinates when the model has couplers), then on
 /// the balanced rows `C[i, m] = r[i, m]·F_m`, `C[i, nm + k] = A[i, k]·F0_k`
 /// and `τ_i − Σ_m r[i, m]·F_passive,m` into `frame` (which must have
 /// [`FrameSpec::empty_frame`]'s shape). Allocation-free once the workspace holds the loads.
@@ -154,7 +154,8 @@ pub fn recruitment_frame<E>(
         ws.passive[m] = s.passive;
     }
     loads(&ws.dynamics, &mut ws.loads)?;
-    rnea(model, &mut ws.dynamics, q, u, udot, &ws.loads);
+    // The joints were evaluated at (q, u) above; nothing since changed the workspace.
+    rnea_after_kinematics(model, &mut ws.dynamics, udot, &ws.loads);
     // With couplers, balance the independent coordinates: the patella's generalized force
     // joins the knee's (the moment arms are already about the independent coordinates).
     model.project_onto_independent(q, ws.dynamics.tau.as_mut_slice());
