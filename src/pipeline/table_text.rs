@@ -78,6 +78,9 @@ fn check(
 
 /// Rows after the labels: time, then the cells of each part.
 fn push_rows(out: &mut Vec<u8>, time: &Cells, parts: &[&Cells], sep: u8) {
+    // The exact size, reserved once: growing a 200 kB table by doubling copied it ~10 times.
+    let cells: usize = parts.iter().map(|p| p.text.len() + p.ends.len()).sum();
+    out.reserve(time.text.len() + cells + time.rows);
     for f in 0..time.rows {
         let start = if f == 0 { 0 } else { time.ends[f - 1] };
         out.extend_from_slice(&time.text.as_bytes()[start..time.ends[f]]);

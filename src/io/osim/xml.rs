@@ -22,8 +22,7 @@ impl<'a, 'input> Ctx<'a, 'input> {
 
     /// 1-based (line, column) of a node's start.
     pub fn pos(&self, node: Node) -> (u32, u32) {
-        let p = self.doc.text_pos_at(node.range().start);
-        (p.row, p.col)
+        text_pos(self.doc.input_text(), node.range().start)
     }
 
     /// An error about `node`.
@@ -253,5 +252,48 @@ pub(crate) fn describe(node: Node) -> String {
     match node.attribute("name") {
         Some(n) => format!("<{} name=\"{n}\">", node.tag_name().name()),
         None => format!("<{}>", node.tag_name().name()),
+    }
+}
+
+/// 1-based (line, column) of byte `pos` of `text`, as roxmltree's `Document::text_pos_at`
+/// counts them (lines by `\n`, columns in characters), with the lines counted 64 bytes at a
+/// time into a `u8` (a loop the compiler vectorises; a plain filter-and-count is not): a
+/// warning about an element near the end of a 235 kB model cost 0.4 M instructions by
+/// roxmltree's byte-by-byte count, 1.0 M by `filter().count()`, ≈ 0.06 M so.
+fn text_pos(text: &str, pos: usize) -> (u32, u32) {
+    let end = pos.min(text.len());
+    let head = &text.as_bytes()[..end];
+    let mut chunks = head.chunks_exact(64);
+    let mut row = 1u32;
+    for c in &mut chunks {
+        row += u32::from(c.iter().fold(0u8, |n, &b| n + u8::from(b == b'\n')));
+    }
+    row += chunks.remainder().iter().filter(|&&b| b == b'\n').count() as u32;
+    let line_start = head.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let col = 1 + text[line_start..end].chars().count() as u32;
+    (row, col)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::text_pos;
+
+    #[test]
+    fn text_positions_are_roxmltrees() {
+        let long = "x".repeat(150);
+        let text = format!(
+            "<?xml version=\"1.0\"?>\n<a>\n  <b x=\"é\"/><c>ü€</c>\n\n\t<d/>\n<e>{long}</e>\n{}<f/></a>",
+            "\n".repeat(70)
+        );
+        let text = text.as_str();
+        let doc = roxmltree::Document::parse(text).unwrap();
+        for node in doc.descendants() {
+            for pos in [node.range().start, node.range().end] {
+                let p = doc.text_pos_at(pos);
+                assert_eq!(text_pos(text, pos), (p.row, p.col), "at byte {pos}");
+            }
+        }
+        let p = doc.text_pos_at(text.len() + 10);
+        assert_eq!(text_pos(text, text.len() + 10), (p.row, p.col));
     }
 }
