@@ -184,52 +184,29 @@ impl RunDir {
         match self.previous.take() {
             None => std::fs::rename(&self.tmp, &self.out).map_err(|e| io(&self.out, e))?,
             Some(old) => {
-                // The previous run's entries that a new file of the same name replaces are
-                // renamed over (one operation each; at every moment the name holds the old
-                // file or the new one). The others, and directories (which a rename cannot
-                // replace), are moved aside into a sibling removed at the end. The folder
-                // itself stays (it may be the current folder). On this machine's ext4 each
-                // metadata operation can wait on the journal, so the run ends sooner with
-                // half as many (renames over, no unlinks for the replaced files).
-                let new: std::collections::HashSet<&str> = written
-                    .iter()
-                    .map(String::as_str)
-                    .chain([RUN_MARKER])
-                    .collect();
-                let is_dir = |p: &Path| p.symlink_metadata().is_ok_and(|m| m.is_dir());
-                let mut replaced: std::collections::HashSet<&str> = Default::default();
+                // Move the previous run aside (into a sibling removed at the end), then the
+                // new entries in: the folder itself stays (it may be the current folder).
                 let aside = self.aside.clone();
-                let mut aside_made = false;
+                if aside.exists() {
+                    std::fs::remove_dir_all(&aside).map_err(|e| io(&aside, e))?;
+                }
+                std::fs::create_dir(&aside).map_err(|e| io(&aside, e))?;
                 for n in old.iter().map(String::as_str).chain([RUN_MARKER]) {
                     let from = self.out.join(n);
-                    let Ok(meta) = from.symlink_metadata() else {
-                        continue;
-                    };
-                    if new.contains(n) && !meta.is_dir() && !is_dir(&self.tmp.join(n)) {
-                        replaced.insert(n);
-                        continue;
+                    if from.symlink_metadata().is_ok() {
+                        std::fs::rename(&from, aside.join(n)).map_err(|e| io(&from, e))?;
                     }
-                    if !aside_made {
-                        if aside.exists() {
-                            std::fs::remove_dir_all(&aside).map_err(|e| io(&aside, e))?;
-                        }
-                        std::fs::create_dir(&aside).map_err(|e| io(&aside, e))?;
-                        aside_made = true;
-                    }
-                    std::fs::rename(&from, aside.join(n)).map_err(|e| io(&from, e))?;
                 }
                 for n in written.iter().map(String::as_str).chain([RUN_MARKER]) {
                     let to = self.out.join(n);
-                    if !replaced.contains(n) && to.symlink_metadata().is_ok() {
+                    if to.symlink_metadata().is_ok() {
                         // A file of the user's with the name of one of ours: keep it aside.
                         let keep = self.out.join(format!("{n}.recruit-replaced"));
                         std::fs::rename(&to, &keep).map_err(|e| io(&to, e))?;
                     }
                     std::fs::rename(self.tmp.join(n), &to).map_err(|e| io(&to, e))?;
                 }
-                if aside_made {
-                    std::fs::remove_dir_all(&aside).map_err(|e| io(&aside, e))?;
-                }
+                std::fs::remove_dir_all(&aside).map_err(|e| io(&aside, e))?;
                 std::fs::remove_dir(&self.tmp).map_err(|e| io(&self.tmp, e))?;
             }
         }
