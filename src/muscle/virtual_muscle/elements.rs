@@ -73,6 +73,8 @@ pub fn pe1(p: &FibreParameters, l: f64, v: f64, l_max: f64) -> f64 {
 #[inline]
 pub fn pe2(p: &FibreParameters, l: f64) -> f64 {
     match p.pe2 {
+        // With c2 < 0 and k2 < 0 (every set's) the element is 0 from L_r2 on: no exp there.
+        Some((c2, k2, lr2)) if c2 < 0.0 && k2 < 0.0 && l >= lr2 => 0.0,
         Some((c2, k2, lr2)) => (c2 * ((k2 * (l - lr2)).exp() - 1.0)).min(0.0),
         None => 0.0,
     }
@@ -139,10 +141,17 @@ impl Pennation {
     /// thickness the fibre cannot be shorter than the thickness `sin α0`; there `cos α → 0`.
     #[inline]
     pub fn cos(self, alpha0: f64, l: f64) -> f64 {
+        self.cos_from(alpha0.sin(), alpha0.cos(), l)
+    }
+
+    /// [`Pennation::cos`] from `sin α0` and `cos α0` (computed once per muscle, not per
+    /// evaluation; the same arithmetic).
+    #[inline]
+    pub fn cos_from(self, sin_alpha0: f64, cos_alpha0: f64, l: f64) -> f64 {
         match self {
-            Pennation::ConstantAngle => alpha0.cos(),
+            Pennation::ConstantAngle => cos_alpha0,
             Pennation::ConstantThickness => {
-                let s = alpha0.sin() / l.max(f64::MIN_POSITIVE);
+                let s = sin_alpha0 / l.max(f64::MIN_POSITIVE);
                 (1.0 - s * s).max(0.0).sqrt()
             }
         }

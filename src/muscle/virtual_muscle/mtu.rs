@@ -58,6 +58,8 @@ pub struct VirtualMuscle {
     passive: FibreParameters,
     layout: Vec<PoolLayout>,
     n: usize,
+    /// `sin α0` and `cos α0`, for the pennation at every evaluation.
+    sin_cos_a0: (f64, f64),
 }
 
 /// Everything one evaluation of the muscle computes (normalised units).
@@ -112,6 +114,7 @@ impl VirtualMuscle {
                 yield_,
             });
         }
+        let sin_cos_a0 = (mtu.pennation_angle.sin(), mtu.pennation_angle.cos());
         Ok(Self {
             mtu,
             composition,
@@ -122,6 +125,7 @@ impl VirtualMuscle {
             passive,
             layout,
             n,
+            sin_cos_a0,
         })
     }
 
@@ -206,6 +210,13 @@ impl VirtualMuscle {
         activation::af(p, y[lay.f_int + 1], l_eff, yy, s)
     }
 
+    /// `cos α` at fibre length `l` ([`Pennation::cos`] with `sin α0`, `cos α0` precomputed).
+    #[inline]
+    fn cos_alpha(&self, l: f64) -> f64 {
+        let (s, c) = self.sin_cos_a0;
+        self.pennation.cos_from(s, c, l)
+    }
+
     /// The parts of the fibre force that do not depend on the fibre velocity, at fibre length
     /// `l` and activations `afs`: each pool's `w·Af·FL(L)` and PE1's elastic part and PE2.
     /// Computed once per evaluation, so that the velocity solve costs no transcendental
@@ -272,7 +283,7 @@ impl VirtualMuscle {
         let (l, cos, l_t, v_known) = match self.tendon {
             Tendon::Compliant => {
                 let l = y[0].max(1e-6);
-                let cos = self.pennation.cos(a0, l).max(1e-3);
+                let cos = self.cos_alpha(l).max(1e-3);
                 let l_t = (l_mt - l0 * l * cos) / self.mtu.tendon_length_at_f0;
                 (l, cos, l_t, None)
             }
@@ -281,7 +292,7 @@ impl VirtualMuscle {
                 slack = is_slack;
                 let l = self.pennation.fibre_length(a0, x);
                 let v = self.pennation.fibre_speed(a0, x, v_mt / l0);
-                (l, self.pennation.cos(a0, l).max(1e-3), 1.0, Some(v))
+                (l, self.cos_alpha(l).max(1e-3), 1.0, Some(v))
             }
         };
         let mut afs = [0.0; MAX_POOLS];
@@ -300,7 +311,9 @@ impl VirtualMuscle {
                 let f_t = self.series.force(l_t);
                 let target = f_t / cos;
                 let terms = self.length_terms(&afs, l);
-                let v = self.solve_velocity(&terms, target, v_guess);
+                let v = self
+                    .closed_form_velocity(&terms, target)
+                    .unwrap_or_else(|| self.solve_velocity(&terms, target, v_guess));
                 let (a, p, _) = self.fibre_force(&terms, v);
                 (v, a, p, f_t)
             }
@@ -372,7 +385,7 @@ impl VirtualMuscle {
                 slack: true,
             });
         }
-        let cos = self.pennation.cos(a0, l).max(1e-3);
+        let cos = self.cos_alpha(l).max(1e-3);
         let p = &self.composition.pools()[0].parameters;
         let unit = elements::force_length(p, l) * elements::force_velocity(p, v, l);
         let passive =
@@ -384,6 +397,64 @@ impl VirtualMuscle {
             fibre_velocity: v,
             slack: false,
         })
+    }
+
+    /// The fibre velocity of a one-pool muscle in closed form: on each branch of FV (eq. 4.15)
+    /// the force balance `w·FV(V) + η·V + r = 0` (`r` = the elastic parts minus the target) is
+    /// rational with a linear denominator, so multiplying by it leaves a quadratic in V. The
+    /// branch is the sign of the isometric residual `g(0) = w + r` (the fibre force rises with
+    /// V); on the shortening branch the quadratic's roots have opposite signs and V is the
+    /// negative one, on the lengthening branch the positive one, each from the cancellation-free
+    /// form of the quadratic formula. Where FV is clipped at 0 (beyond V_max, or beyond
+    /// `b_V/a` when the lengthening curve reaches 0) the balance is linear, `V = −r/η`.
+    /// `None` (use [`Self::solve_velocity`]) for several pools, `η ≤ 0`, or a curve whose
+    /// denominator could vanish on its branch.
+    #[inline]
+    fn closed_form_velocity(&self, terms: &LengthTerms, target: f64) -> Option<f64> {
+        let [pool] = self.composition.pools() else {
+            return None;
+        };
+        let cv = &pool.parameters.curves;
+        let eta = self.passive.eta;
+        let w = terms.weight[0];
+        let l = terms.l;
+        if !(eta > 0.0 && w >= 0.0 && cv.v_max < 0.0 && cv.bv > 0.0) {
+            return None;
+        }
+        // g(V) = w·FV(V) + η·V + r, as `fibre_force` sums it.
+        let r = terms.pe1_elastic + terms.pe2 - target;
+        let g0 = (w + terms.pe1_elastic) + terms.pe2 - target;
+        if g0 == 0.0 {
+            return Some(0.0);
+        }
+        let v = if g0 > 0.0 {
+            // Shortening, V in (V_max, 0): w(V_max − V) + (ηV + r)(V_max + cV) = 0.
+            let c = cv.cv0 + cv.cv1 * l;
+            if !(c > -1.0) {
+                return None;
+            }
+            if eta * cv.v_max + r >= 0.0 {
+                // Even at V_max the passive force exceeds the target: FV = 0 there.
+                -r / eta
+            } else {
+                let a2 = eta * c;
+                let a1 = eta * cv.v_max + r * c - w;
+                let a0 = cv.v_max * (w + r);
+                negative_root(a2, a1, a0)
+            }
+        } else {
+            // Lengthening, V > 0: w(b_V − aV) + (ηV + r)(b_V + V) = 0.
+            let a = cv.av0 + cv.av1 * l + cv.av2 * l * l;
+            if a > 0.0 && eta * (cv.bv / a) + r <= 0.0 {
+                // FV reaches 0 at b_V/a before the balance: FV = 0 there.
+                -r / eta
+            } else {
+                let a1 = eta * cv.bv + r - w * a;
+                let a0 = cv.bv * (w + r);
+                -negative_root(eta, -a1, a0)
+            }
+        };
+        v.is_finite().then_some(v)
     }
 
     /// The fibre velocity V (L0/s) at which the fibre force equals `target` (F0): safeguarded
@@ -487,7 +558,7 @@ impl VirtualMuscle {
             Tendon::Compliant => {
                 // h(L) = F_SE(L_T(L)) − (fibre force at V(L))·cos α, decreasing in L.
                 let h = |l: f64, y: &mut [f64]| {
-                    let cos = self.pennation.cos(a0, l).max(1e-3);
+                    let cos = self.cos_alpha(l).max(1e-3);
                     let x = l * cos;
                     let v = self.pennation.fibre_speed(a0, x, v_mt / l0);
                     y[0] = l;
@@ -535,6 +606,25 @@ impl VirtualMuscle {
                 Ok(())
             }
         }
+    }
+}
+
+/// The negative root of `a2·x² + a1·x + a0` with `a2 ≥ 0 > a0` (the roots have opposite
+/// signs; with `a2 = 0` the linear root if negative), without cancellation; NaN when there is
+/// none (`a2 = 0 < a1`).
+#[inline]
+fn negative_root(a2: f64, a1: f64, a0: f64) -> f64 {
+    let s = (a1 * a1 - 4.0 * a2 * a0).sqrt();
+    if a1 > 0.0 {
+        // (−a1 − s)/(2 a2), both terms of one sign.
+        if a2 > 0.0 {
+            -0.5 * (a1 + s) / a2
+        } else {
+            f64::NAN
+        }
+    } else {
+        // The same root as 2 a0/(s − a1) (Vieta), s − a1 > 0.
+        2.0 * a0 / (s - a1)
     }
 }
 

@@ -593,7 +593,8 @@ impl<'a> MtuSystem<'a> {
     }
 
     /// `(L_MT, V_MT, f_env)` at time `t`: cubic Hermite for the length, its derivative for the
-    /// speed, linear for the neural input (held constant outside the sampled span).
+    /// speed (0 for a compliant tendon, whose evaluation does not read it), linear for the
+    /// neural input (held constant outside the sampled span).
     fn at(&mut self, t: f64) -> (f64, f64, f64) {
         let ts = self.input.times;
         let n = ts.len();
@@ -616,11 +617,17 @@ impl<'a> MtuSystem<'a> {
             + (s3 - 2.0 * s2 + s) * ma
             + (-2.0 * s3 + 3.0 * s2) * yb
             + (s3 - s2) * mb;
-        let dl = ((6.0 * s2 - 6.0 * s) * ya
-            + (3.0 * s2 - 4.0 * s + 1.0) * ma
-            + (-6.0 * s2 + 6.0 * s) * yb
-            + (3.0 * s2 - 2.0 * s) * mb)
-            / h;
+        // The MTU speed only moves a rigid tendon's fibre (a compliant tendon's fibre velocity
+        // comes from the force balance).
+        let dl = if self.muscle.tendon() == Tendon::Rigid {
+            ((6.0 * s2 - 6.0 * s) * ya
+                + (3.0 * s2 - 4.0 * s + 1.0) * ma
+                + (-6.0 * s2 + 6.0 * s) * yb
+                + (3.0 * s2 - 2.0 * s) * mb)
+                / h
+        } else {
+            0.0
+        };
         let u = self.input.neural[k] + s * (self.input.neural[k + 1] - self.input.neural[k]);
         (l, dl, u)
     }

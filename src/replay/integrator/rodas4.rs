@@ -11,7 +11,8 @@
 //! `r₃ = Σ d_3j u_j` (§IV.7, "dense output").
 //!
 //! The Jacobian `J = ∂f/∂y` and `∂f/∂t` are formed by forward differences once per step
-//! (`n + 1` extra evaluations); `E` is factored by a dense LU with partial pivoting in buffers
+//! (`n + 1` extra evaluations; a retry after a rejected trial starts from the same state and
+//! reuses them with `f`, as Hairer's `RODAS` does); `E` is factored by a dense LU with partial pivoting in buffers
 //! allocated once, so a step does not allocate. This suits the small systems of one muscle
 //! (a few states); large systems want a sparse or analytic Jacobian.
 
@@ -81,7 +82,8 @@ pub struct RosenbrockStats {
     /// Steps and right-hand-side evaluations (those of the finite-difference Jacobians
     /// included).
     pub steps: Stats,
-    /// Jacobians formed (one per step attempt).
+    /// Jacobians formed (one per accepted step's start: a rejected trial's retry from the same
+    /// state reuses it).
     pub jacobians: usize,
     /// LU factorisations of `I/(hγ) − J`.
     pub decompositions: usize,
@@ -173,10 +175,15 @@ impl Rodas4 {
         control.start(self.settings.h_init.unwrap_or(1e-4 * span.length()));
         let mut stats = RosenbrockStats::default();
         let mut t = span.t0;
+        let mut derivatives_at_y = false;
         loop {
             let trial = control.next_trial(t, &stats.steps)?;
             let (h, t_new, last) = (trial.h, trial.t_new, trial.last);
-            let Some(err) = self.attempt(system, t, y, h, &mut stats)? else {
+            // After a rejected trial `(t, y)` is unchanged, and so are f, ∂f/∂t and J there
+            // (Hairer's RODAS reuses them too): only `E` is refactored for the shorter step.
+            let fresh = !derivatives_at_y;
+            derivatives_at_y = true;
+            let Some(err) = self.attempt(system, t, y, h, fresh, &mut stats)? else {
                 // Singular matrix or non-finite trial: shrink hard.
                 control.retry_smaller(None, &mut stats.steps);
                 continue;
@@ -192,6 +199,7 @@ impl Rodas4 {
                     }
                 }
                 y.copy_from_slice(&self.work.ynew);
+                derivatives_at_y = false;
                 let t_prev = t;
                 t = t_new;
                 if let Some(hook) = hook.as_deref_mut() {
@@ -221,17 +229,14 @@ impl Rodas4 {
         }
     }
 
-    /// One trial step of length `h` from `(t, y)`: writes the 4th-order solution into
-    /// `self.work.ynew` and the dense-output coefficients `r2, r3`, and returns the scaled RMS error
-    /// (`None` when the matrix is singular or the trial is not finite).
-    fn attempt<S: OdeSystem + ?Sized>(
+    /// f, ∂f/∂t and J at `(t, y)` by forward differences, into `self.work.f0`, `ft`, `jac`.
+    fn derivatives<S: OdeSystem + ?Sized>(
         &mut self,
         system: &mut S,
         t: f64,
         y: &[f64],
-        h: f64,
         stats: &mut RosenbrockStats,
-    ) -> Result<Option<f64>, IntegratorError> {
+    ) -> Result<(), IntegratorError> {
         let n = self.n;
         // f, ∂f/∂t and J by forward differences.
         eval(system, t, y, &mut self.work.f0, &mut stats.steps)?;
@@ -265,6 +270,27 @@ impl Rodas4 {
             }
         }
         stats.jacobians += 1;
+        Ok(())
+    }
+
+    /// One trial step of length `h` from `(t, y)`: writes the 4th-order solution into
+    /// `self.work.ynew` and the dense-output coefficients `r2, r3`, and returns the scaled RMS error
+    /// (`None` when the matrix is singular or the trial is not finite). `fresh`: form f, ∂f/∂t
+    /// and J at `(t, y)`; otherwise they are those of the previous (rejected) trial from the
+    /// same `(t, y)`.
+    fn attempt<S: OdeSystem + ?Sized>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        fresh: bool,
+        stats: &mut RosenbrockStats,
+    ) -> Result<Option<f64>, IntegratorError> {
+        let n = self.n;
+        if fresh {
+            self.derivatives(system, t, y, stats)?;
+        }
         // E = I/(hγ) − J, factored.
         let fac = 1.0 / (h * GAMMA);
         for i in 0..n {
