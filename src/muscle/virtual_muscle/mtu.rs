@@ -223,15 +223,70 @@ impl VirtualMuscle {
     /// function per iteration.
     #[inline]
     fn length_terms(&self, afs: &[f64; MAX_POOLS], l: f64) -> LengthTerms {
+        self.terms_from(&self.length_parts(l), afs, l)
+    }
+
+    /// What depends on the fibre length `l` alone: `cos α`, each pool's FL, PE1's elastic
+    /// part and PE2.
+    #[inline]
+    fn length_parts(&self, l: f64) -> LengthParts {
+        let mut fl = [0.0; MAX_POOLS];
+        for (k, pool) in self.composition.pools().iter().enumerate() {
+            fl[k] = elements::force_length(&pool.parameters, l);
+        }
+        LengthParts {
+            cos: self.cos_alpha(l).max(1e-3),
+            fl,
+            pe1_elastic: elements::pe1_elastic(&self.passive, l, self.mtu.l_max),
+            pe2: elements::pe2(&self.passive, l),
+        }
+    }
+
+    /// [`LengthParts`] with the memo's copy when `l` is the memo's.
+    #[inline]
+    fn length_parts_memo(&self, l: f64, memo: &mut EvaluationMemo) -> LengthParts {
+        match memo.length {
+            Some((key, parts)) if key == l.to_bits() => parts,
+            _ => {
+                let parts = self.length_parts(l);
+                memo.length = Some((l.to_bits(), parts));
+                parts
+            }
+        }
+    }
+
+    /// [`LengthTerms`] from the length parts and the activations.
+    #[inline]
+    fn terms_from(&self, parts: &LengthParts, afs: &[f64; MAX_POOLS], l: f64) -> LengthTerms {
         let mut weight = [0.0; MAX_POOLS];
         for (k, pool) in self.composition.pools().iter().enumerate() {
-            weight[k] = pool.fraction * afs[k] * elements::force_length(&pool.parameters, l);
+            weight[k] = pool.fraction * afs[k] * parts.fl[k];
         }
         LengthTerms {
             l,
             weight,
-            pe1_elastic: elements::pe1_elastic(&self.passive, l, self.mtu.l_max),
-            pe2: elements::pe2(&self.passive, l),
+            pe1_elastic: parts.pe1_elastic,
+            pe2: parts.pe2,
+        }
+    }
+
+    /// [`Self::pool_af`] with the memo's value when its inputs are the memo's.
+    #[inline]
+    fn pool_af_memo(&self, k: usize, y: &[f64], l: f64, memo: &mut EvaluationMemo) -> f64 {
+        let lay = &self.layout[k];
+        let key = [
+            y[lay.f_int + 1].to_bits(),
+            lay.l_eff.map_or(l, |i| y[i]).to_bits(),
+            lay.sag.map_or(1.0, |i| y[i]).to_bits(),
+            lay.yield_.map_or(1.0, |i| y[i]).to_bits(),
+        ];
+        match memo.af[k] {
+            Some((k0, af)) if k0 == key => af,
+            _ => {
+                let af = self.pool_af(k, y, l);
+                memo.af[k] = Some((key, af));
+                af
+            }
         }
     }
 
@@ -277,13 +332,38 @@ impl VirtualMuscle {
         v_guess: f64,
         branches: Option<&[Branch; MAX_POOLS]>,
     ) -> MuscleOutputs {
+        self.evaluate_memo((l_mt, v_mt, f_env), y, dydt, v_guess, branches, None)
+    }
+
+    /// [`Self::evaluate_on`] reusing the parts of the previous evaluation in `memo` (of this
+    /// muscle) whose inputs are bit-for-bit unchanged, so the result is that of a fresh
+    /// evaluation: the length parts (FL, PE1, PE2, cos α) when the fibre length is the same,
+    /// the tendon force when also the MTU length is, each pool's Af when its activation states
+    /// are. A finite-difference Jacobian perturbs one state (or t) at a time, so each of its
+    /// evaluations recomputes only what that state reaches. `None`: no memo (an explicit
+    /// method's stages change every state, and keeping the memo would only cost).
+    pub(crate) fn evaluate_memo(
+        &self,
+        (l_mt, v_mt, f_env): (f64, f64, f64),
+        y: &[f64],
+        dydt: Option<&mut [f64]>,
+        v_guess: f64,
+        branches: Option<&[Branch; MAX_POOLS]>,
+        mut memo: Option<&mut EvaluationMemo>,
+    ) -> MuscleOutputs {
         let l0 = self.mtu.optimal_fiber_length;
         let a0 = self.mtu.pennation_angle;
         let mut slack = false;
+        let mut parts = None;
         let (l, cos, l_t, v_known) = match self.tendon {
             Tendon::Compliant => {
                 let l = y[0].max(1e-6);
-                let cos = self.cos_alpha(l).max(1e-3);
+                let lp = match memo.as_deref_mut() {
+                    Some(memo) => self.length_parts_memo(l, memo),
+                    None => self.length_parts(l),
+                };
+                parts = Some(lp);
+                let cos = lp.cos;
                 let l_t = (l_mt - l0 * l * cos) / self.mtu.tendon_length_at_f0;
                 (l, cos, l_t, None)
             }
@@ -298,7 +378,10 @@ impl VirtualMuscle {
         let mut afs = [0.0; MAX_POOLS];
         let mut activation = 0.0;
         for (k, pool) in self.composition.pools().iter().enumerate() {
-            afs[k] = self.pool_af(k, y, l);
+            afs[k] = match memo.as_deref_mut() {
+                Some(memo) => self.pool_af_memo(k, y, l, memo),
+                None => self.pool_af(k, y, l),
+            };
             activation += pool.fraction * afs[k];
         }
         let (v, active, passive, tendon_force) = match v_known {
@@ -308,9 +391,23 @@ impl VirtualMuscle {
                 (v, a, p, (a + p) * cos)
             }
             None => {
-                let f_t = self.series.force(l_t);
+                let f_t = match memo {
+                    Some(memo) => {
+                        let key = [l_mt.to_bits(), l.to_bits()];
+                        match memo.tendon {
+                            Some((k0, f)) if k0 == key => f,
+                            _ => {
+                                let f = self.series.force(l_t);
+                                memo.tendon = Some((key, f));
+                                f
+                            }
+                        }
+                    }
+                    None => self.series.force(l_t),
+                };
                 let target = f_t / cos;
-                let terms = self.length_terms(&afs, l);
+                let parts = parts.unwrap_or_else(|| self.length_parts(l));
+                let terms = self.terms_from(&parts, &afs, l);
                 let v = self
                     .closed_form_velocity(&terms, target)
                     .unwrap_or_else(|| self.solve_velocity(&terms, target, v_guess));
@@ -640,6 +737,31 @@ pub struct RigidInverse {
     /// The MTU is slack (no longer than its tendon): it transmits no force whatever its
     /// activation, and `activation` is 0.
     pub slack: bool,
+}
+
+/// What depends on the fibre length alone ([`VirtualMuscle::length_parts`]).
+#[derive(Clone, Copy, Debug)]
+struct LengthParts {
+    /// `cos α`, floored at 1e-3.
+    cos: f64,
+    /// Each pool's FL.
+    fl: [f64; MAX_POOLS],
+    /// PE1 without its viscous term, F0.
+    pe1_elastic: f64,
+    /// PE2, F0.
+    pe2: f64,
+}
+
+/// The parts of a muscle's last evaluation, each with the bits of the inputs it was computed
+/// from ([`VirtualMuscle::evaluate_memo`]). Belongs to one muscle.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct EvaluationMemo {
+    /// Fibre length → its [`LengthParts`].
+    length: Option<(u64, LengthParts)>,
+    /// (MTU length, fibre length) → tendon force.
+    tendon: Option<([u64; 2], f64)>,
+    /// Each pool's (f_eff, L_eff, S, Y) → Af.
+    af: [Option<([u64; 4], f64)>; MAX_POOLS],
 }
 
 /// The velocity-independent parts of the fibre force at one fibre length

@@ -2,7 +2,7 @@
 
 use super::activation::Branch;
 use super::error::VirtualMuscleError;
-use super::mtu::{MAX_POOLS, MuscleOutputs, PoolLayout, Tendon, VirtualMuscle};
+use super::mtu::{EvaluationMemo, MAX_POOLS, MuscleOutputs, PoolLayout, Tendon, VirtualMuscle};
 use crate::replay::integrator::{
     AdaptiveSettings, Dense, Dopri5, IntegratorError, OdeSystem, RhsError, Rodas4, RodasStepView,
     RosenbrockStats, Span, StepControl, StepView,
@@ -255,6 +255,8 @@ impl MtuSimulator {
             v_guess: 0.0,
             branches: [Branch::Rise; MAX_POOLS],
             hold: self.settings.stepping == Stepping::Piecewise,
+            memo: (self.settings.method == Method::Rodas4).then(EvaluationMemo::default),
+            last_at: None,
         };
         let f0 = muscle.mtu().max_isometric_force;
         let l0 = muscle.mtu().optimal_fiber_length;
@@ -578,6 +580,11 @@ struct MtuSystem<'a> {
     /// otherwise each evaluation takes it from the state.
     branches: [Branch; MAX_POOLS],
     hold: bool,
+    /// The parts of the last evaluation ([`VirtualMuscle::evaluate_memo`]), for RODAS4 (whose
+    /// finite-difference Jacobian perturbs one state at a time).
+    memo: Option<EvaluationMemo>,
+    /// The last [`MtuSystem::at`]: the bits of `t` and its inputs.
+    last_at: Option<(u64, (f64, f64, f64))>,
 }
 
 impl<'a> MtuSystem<'a> {
@@ -589,6 +596,8 @@ impl<'a> MtuSystem<'a> {
             v_guess: 0.0,
             branches: [Branch::Rise; MAX_POOLS],
             hold: false,
+            memo: None,
+            last_at: None,
         }
     }
 
@@ -596,6 +605,18 @@ impl<'a> MtuSystem<'a> {
     /// speed (0 for a compliant tendon, whose evaluation does not read it), linear for the
     /// neural input (held constant outside the sampled span).
     fn at(&mut self, t: f64) -> (f64, f64, f64) {
+        if let Some((key, v)) = self.last_at
+            && key == t.to_bits()
+        {
+            return v;
+        }
+        let v = self.interpolate(t);
+        self.last_at = Some((t.to_bits(), v));
+        v
+    }
+
+    /// [`MtuSystem::at`] without its memo.
+    fn interpolate(&mut self, t: f64) -> (f64, f64, f64) {
         let ts = self.input.times;
         let n = ts.len();
         let mut k = self.cursor.min(n - 2);
@@ -644,9 +665,14 @@ impl OdeSystem for MtuSystem<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), RhsError> {
         let (l, v, u) = self.at(t);
         let branches = self.hold.then_some(&self.branches);
-        let o = self
-            .muscle
-            .evaluate_on((l, v, u), y, Some(dydt), self.v_guess, branches);
+        let o = self.muscle.evaluate_memo(
+            (l, v, u),
+            y,
+            Some(dydt),
+            self.v_guess,
+            branches,
+            self.memo.as_mut(),
+        );
         if self.muscle.tendon() == Tendon::Compliant && o.fibre_velocity.is_finite() {
             self.v_guess = o.fibre_velocity;
         }
