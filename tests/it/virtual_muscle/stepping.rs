@@ -117,7 +117,10 @@ fn piecewise_stepping_gives_the_continuous_solution_with_few_rejected_steps() {
 #[test]
 fn piecewise_stepping_reports_the_sampled_state_at_every_input_time() {
     // Each piece ends at a sample time, so the outputs are the integrated states there, and
-    // they match the continuous integration's dense output at tight tolerance.
+    // they match a much tighter integration (rtol 1e-13) to 1e-8. (The continuous
+    // integration's dense output is not the reference here: stepping across the jump of T_f at
+    // a rise/fall switch it is itself 1.8e-8 off in f_int at rtol 1e-10, while the piecewise
+    // states are within 4e-11.)
     let (times, length, speed, neural) = jagged_trial();
     let input = MtuInput {
         times: &times,
@@ -132,21 +135,21 @@ fn piecewise_stepping_reports_the_sampled_state_at_every_input_time() {
         Tendon::Compliant,
     )
     .unwrap();
-    let run = |stepping| {
+    let run = |rtol: f64| {
         tendon_force(
             &m,
             &input,
             &SimulationSettings {
-                rtol: 1e-10,
-                atol: 1e-12,
-                max_steps: 1_000_000,
-                stepping,
+                rtol,
+                atol: rtol * 1e-2,
+                max_steps: 10_000_000,
+                stepping: Stepping::Piecewise,
                 ..SimulationSettings::default()
             },
         )
         .unwrap()
     };
-    let (a, b) = (run(Stepping::Piecewise), run(Stepping::Continuous));
+    let (a, b) = (run(1e-10), run(1e-13));
     assert_eq!(a.states.len(), b.states.len());
     let worst = a
         .states
