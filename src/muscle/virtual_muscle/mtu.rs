@@ -527,7 +527,7 @@ impl VirtualMuscle {
         let v = if g0 > 0.0 {
             // Shortening, V in (V_max, 0): w(V_max − V) + (ηV + r)(V_max + cV) = 0.
             let c = cv.cv0 + cv.cv1 * l;
-            if !(c > -1.0) {
+            if c.is_nan() || c <= -1.0 {
                 return None;
             }
             if eta * cv.v_max + r >= 0.0 {
