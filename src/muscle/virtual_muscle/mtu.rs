@@ -58,6 +58,8 @@ pub struct VirtualMuscle {
     passive: FibreParameters,
     layout: Vec<PoolLayout>,
     n: usize,
+    /// `sin α0` and `cos α0`, for the pennation at every evaluation.
+    sin_cos_a0: (f64, f64),
 }
 
 /// Everything one evaluation of the muscle computes (normalised units).
@@ -112,6 +114,7 @@ impl VirtualMuscle {
                 yield_,
             });
         }
+        let sin_cos_a0 = (mtu.pennation_angle.sin(), mtu.pennation_angle.cos());
         Ok(Self {
             mtu,
             composition,
@@ -122,6 +125,7 @@ impl VirtualMuscle {
             passive,
             layout,
             n,
+            sin_cos_a0,
         })
     }
 
@@ -206,21 +210,83 @@ impl VirtualMuscle {
         activation::af(p, y[lay.f_int + 1], l_eff, yy, s)
     }
 
+    /// `cos α` at fibre length `l` ([`Pennation::cos`] with `sin α0`, `cos α0` precomputed).
+    #[inline]
+    fn cos_alpha(&self, l: f64) -> f64 {
+        let (s, c) = self.sin_cos_a0;
+        self.pennation.cos_from(s, c, l)
+    }
+
     /// The parts of the fibre force that do not depend on the fibre velocity, at fibre length
     /// `l` and activations `afs`: each pool's `w·Af·FL(L)` and PE1's elastic part and PE2.
     /// Computed once per evaluation, so that the velocity solve costs no transcendental
     /// function per iteration.
     #[inline]
     fn length_terms(&self, afs: &[f64; MAX_POOLS], l: f64) -> LengthTerms {
+        self.terms_from(&self.length_parts(l), afs, l)
+    }
+
+    /// What depends on the fibre length `l` alone: `cos α`, each pool's FL, PE1's elastic
+    /// part and PE2.
+    #[inline]
+    fn length_parts(&self, l: f64) -> LengthParts {
+        let mut fl = [0.0; MAX_POOLS];
+        for (k, pool) in self.composition.pools().iter().enumerate() {
+            fl[k] = elements::force_length(&pool.parameters, l);
+        }
+        LengthParts {
+            cos: self.cos_alpha(l).max(1e-3),
+            fl,
+            pe1_elastic: elements::pe1_elastic(&self.passive, l, self.mtu.l_max),
+            pe2: elements::pe2(&self.passive, l),
+        }
+    }
+
+    /// [`LengthParts`] with the memo's copy when `l` is the memo's.
+    #[inline]
+    fn length_parts_memo(&self, l: f64, memo: &mut EvaluationMemo) -> LengthParts {
+        match memo.length {
+            Some((key, parts)) if key == l.to_bits() => parts,
+            _ => {
+                let parts = self.length_parts(l);
+                memo.length = Some((l.to_bits(), parts));
+                parts
+            }
+        }
+    }
+
+    /// [`LengthTerms`] from the length parts and the activations.
+    #[inline]
+    fn terms_from(&self, parts: &LengthParts, afs: &[f64; MAX_POOLS], l: f64) -> LengthTerms {
         let mut weight = [0.0; MAX_POOLS];
         for (k, pool) in self.composition.pools().iter().enumerate() {
-            weight[k] = pool.fraction * afs[k] * elements::force_length(&pool.parameters, l);
+            weight[k] = pool.fraction * afs[k] * parts.fl[k];
         }
         LengthTerms {
             l,
             weight,
-            pe1_elastic: elements::pe1_elastic(&self.passive, l, self.mtu.l_max),
-            pe2: elements::pe2(&self.passive, l),
+            pe1_elastic: parts.pe1_elastic,
+            pe2: parts.pe2,
+        }
+    }
+
+    /// [`Self::pool_af`] with the memo's value when its inputs are the memo's.
+    #[inline]
+    fn pool_af_memo(&self, k: usize, y: &[f64], l: f64, memo: &mut EvaluationMemo) -> f64 {
+        let lay = &self.layout[k];
+        let key = [
+            y[lay.f_int + 1].to_bits(),
+            lay.l_eff.map_or(l, |i| y[i]).to_bits(),
+            lay.sag.map_or(1.0, |i| y[i]).to_bits(),
+            lay.yield_.map_or(1.0, |i| y[i]).to_bits(),
+        ];
+        match memo.af[k] {
+            Some((k0, af)) if k0 == key => af,
+            _ => {
+                let af = self.pool_af(k, y, l);
+                memo.af[k] = Some((key, af));
+                af
+            }
         }
     }
 
@@ -266,13 +332,38 @@ impl VirtualMuscle {
         v_guess: f64,
         branches: Option<&[Branch; MAX_POOLS]>,
     ) -> MuscleOutputs {
+        self.evaluate_memo((l_mt, v_mt, f_env), y, dydt, v_guess, branches, None)
+    }
+
+    /// [`Self::evaluate_on`] reusing the parts of the previous evaluation in `memo` (of this
+    /// muscle) whose inputs are bit-for-bit unchanged, so the result is that of a fresh
+    /// evaluation: the length parts (FL, PE1, PE2, cos α) when the fibre length is the same,
+    /// the tendon force when also the MTU length is, each pool's Af when its activation states
+    /// are. A finite-difference Jacobian perturbs one state (or t) at a time, so each of its
+    /// evaluations recomputes only what that state reaches. `None`: no memo (an explicit
+    /// method's stages change every state, and keeping the memo would only cost).
+    pub(crate) fn evaluate_memo(
+        &self,
+        (l_mt, v_mt, f_env): (f64, f64, f64),
+        y: &[f64],
+        dydt: Option<&mut [f64]>,
+        v_guess: f64,
+        branches: Option<&[Branch; MAX_POOLS]>,
+        mut memo: Option<&mut EvaluationMemo>,
+    ) -> MuscleOutputs {
         let l0 = self.mtu.optimal_fiber_length;
         let a0 = self.mtu.pennation_angle;
         let mut slack = false;
+        let mut parts = None;
         let (l, cos, l_t, v_known) = match self.tendon {
             Tendon::Compliant => {
                 let l = y[0].max(1e-6);
-                let cos = self.pennation.cos(a0, l).max(1e-3);
+                let lp = match memo.as_deref_mut() {
+                    Some(memo) => self.length_parts_memo(l, memo),
+                    None => self.length_parts(l),
+                };
+                parts = Some(lp);
+                let cos = lp.cos;
                 let l_t = (l_mt - l0 * l * cos) / self.mtu.tendon_length_at_f0;
                 (l, cos, l_t, None)
             }
@@ -281,13 +372,16 @@ impl VirtualMuscle {
                 slack = is_slack;
                 let l = self.pennation.fibre_length(a0, x);
                 let v = self.pennation.fibre_speed(a0, x, v_mt / l0);
-                (l, self.pennation.cos(a0, l).max(1e-3), 1.0, Some(v))
+                (l, self.cos_alpha(l).max(1e-3), 1.0, Some(v))
             }
         };
         let mut afs = [0.0; MAX_POOLS];
         let mut activation = 0.0;
         for (k, pool) in self.composition.pools().iter().enumerate() {
-            afs[k] = self.pool_af(k, y, l);
+            afs[k] = match memo.as_deref_mut() {
+                Some(memo) => self.pool_af_memo(k, y, l, memo),
+                None => self.pool_af(k, y, l),
+            };
             activation += pool.fraction * afs[k];
         }
         let (v, active, passive, tendon_force) = match v_known {
@@ -297,10 +391,26 @@ impl VirtualMuscle {
                 (v, a, p, (a + p) * cos)
             }
             None => {
-                let f_t = self.series.force(l_t);
+                let f_t = match memo {
+                    Some(memo) => {
+                        let key = [l_mt.to_bits(), l.to_bits()];
+                        match memo.tendon {
+                            Some((k0, f)) if k0 == key => f,
+                            _ => {
+                                let f = self.series.force(l_t);
+                                memo.tendon = Some((key, f));
+                                f
+                            }
+                        }
+                    }
+                    None => self.series.force(l_t),
+                };
                 let target = f_t / cos;
-                let terms = self.length_terms(&afs, l);
-                let v = self.solve_velocity(&terms, target, v_guess);
+                let parts = parts.unwrap_or_else(|| self.length_parts(l));
+                let terms = self.terms_from(&parts, &afs, l);
+                let v = self
+                    .closed_form_velocity(&terms, target)
+                    .unwrap_or_else(|| self.solve_velocity(&terms, target, v_guess));
                 let (a, p, _) = self.fibre_force(&terms, v);
                 (v, a, p, f_t)
             }
@@ -372,7 +482,7 @@ impl VirtualMuscle {
                 slack: true,
             });
         }
-        let cos = self.pennation.cos(a0, l).max(1e-3);
+        let cos = self.cos_alpha(l).max(1e-3);
         let p = &self.composition.pools()[0].parameters;
         let unit = elements::force_length(p, l) * elements::force_velocity(p, v, l);
         let passive =
@@ -384,6 +494,64 @@ impl VirtualMuscle {
             fibre_velocity: v,
             slack: false,
         })
+    }
+
+    /// The fibre velocity of a one-pool muscle in closed form: on each branch of FV (eq. 4.15)
+    /// the force balance `w·FV(V) + η·V + r = 0` (`r` = the elastic parts minus the target) is
+    /// rational with a linear denominator, so multiplying by it leaves a quadratic in V. The
+    /// branch is the sign of the isometric residual `g(0) = w + r` (the fibre force rises with
+    /// V); on the shortening branch the quadratic's roots have opposite signs and V is the
+    /// negative one, on the lengthening branch the positive one, each from the cancellation-free
+    /// form of the quadratic formula. Where FV is clipped at 0 (beyond V_max, or beyond
+    /// `b_V/a` when the lengthening curve reaches 0) the balance is linear, `V = −r/η`.
+    /// `None` (use [`Self::solve_velocity`]) for several pools, `η ≤ 0`, or a curve whose
+    /// denominator could vanish on its branch.
+    #[inline]
+    fn closed_form_velocity(&self, terms: &LengthTerms, target: f64) -> Option<f64> {
+        let [pool] = self.composition.pools() else {
+            return None;
+        };
+        let cv = &pool.parameters.curves;
+        let eta = self.passive.eta;
+        let w = terms.weight[0];
+        let l = terms.l;
+        if !(eta > 0.0 && w >= 0.0 && cv.v_max < 0.0 && cv.bv > 0.0) {
+            return None;
+        }
+        // g(V) = w·FV(V) + η·V + r, as `fibre_force` sums it.
+        let r = terms.pe1_elastic + terms.pe2 - target;
+        let g0 = (w + terms.pe1_elastic) + terms.pe2 - target;
+        if g0 == 0.0 {
+            return Some(0.0);
+        }
+        let v = if g0 > 0.0 {
+            // Shortening, V in (V_max, 0): w(V_max − V) + (ηV + r)(V_max + cV) = 0.
+            let c = cv.cv0 + cv.cv1 * l;
+            if c.is_nan() || c <= -1.0 {
+                return None;
+            }
+            if eta * cv.v_max + r >= 0.0 {
+                // Even at V_max the passive force exceeds the target: FV = 0 there.
+                -r / eta
+            } else {
+                let a2 = eta * c;
+                let a1 = eta * cv.v_max + r * c - w;
+                let a0 = cv.v_max * (w + r);
+                negative_root(a2, a1, a0)
+            }
+        } else {
+            // Lengthening, V > 0: w(b_V − aV) + (ηV + r)(b_V + V) = 0.
+            let a = cv.av0 + cv.av1 * l + cv.av2 * l * l;
+            if a > 0.0 && eta * (cv.bv / a) + r <= 0.0 {
+                // FV reaches 0 at b_V/a before the balance: FV = 0 there.
+                -r / eta
+            } else {
+                let a1 = eta * cv.bv + r - w * a;
+                let a0 = cv.bv * (w + r);
+                -negative_root(eta, -a1, a0)
+            }
+        };
+        v.is_finite().then_some(v)
     }
 
     /// The fibre velocity V (L0/s) at which the fibre force equals `target` (F0): safeguarded
@@ -487,7 +655,7 @@ impl VirtualMuscle {
             Tendon::Compliant => {
                 // h(L) = F_SE(L_T(L)) − (fibre force at V(L))·cos α, decreasing in L.
                 let h = |l: f64, y: &mut [f64]| {
-                    let cos = self.pennation.cos(a0, l).max(1e-3);
+                    let cos = self.cos_alpha(l).max(1e-3);
                     let x = l * cos;
                     let v = self.pennation.fibre_speed(a0, x, v_mt / l0);
                     y[0] = l;
@@ -538,6 +706,25 @@ impl VirtualMuscle {
     }
 }
 
+/// The negative root of `a2·x² + a1·x + a0` with `a2 ≥ 0 > a0` (the roots have opposite
+/// signs; with `a2 = 0` the linear root if negative), without cancellation; NaN when there is
+/// none (`a2 = 0 < a1`).
+#[inline]
+fn negative_root(a2: f64, a1: f64, a0: f64) -> f64 {
+    let s = (a1 * a1 - 4.0 * a2 * a0).sqrt();
+    if a1 > 0.0 {
+        // (−a1 − s)/(2 a2), both terms of one sign.
+        if a2 > 0.0 {
+            -0.5 * (a1 + s) / a2
+        } else {
+            f64::NAN
+        }
+    } else {
+        // The same root as 2 a0/(s − a1) (Vieta), s − a1 > 0.
+        2.0 * a0 / (s - a1)
+    }
+}
+
 /// What [`VirtualMuscle::rigid_activation`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigidInverse {
@@ -550,6 +737,31 @@ pub struct RigidInverse {
     /// The MTU is slack (no longer than its tendon): it transmits no force whatever its
     /// activation, and `activation` is 0.
     pub slack: bool,
+}
+
+/// What depends on the fibre length alone ([`VirtualMuscle::length_parts`]).
+#[derive(Clone, Copy, Debug)]
+struct LengthParts {
+    /// `cos α`, floored at 1e-3.
+    cos: f64,
+    /// Each pool's FL.
+    fl: [f64; MAX_POOLS],
+    /// PE1 without its viscous term, F0.
+    pe1_elastic: f64,
+    /// PE2, F0.
+    pe2: f64,
+}
+
+/// The parts of a muscle's last evaluation, each with the bits of the inputs it was computed
+/// from ([`VirtualMuscle::evaluate_memo`]). Belongs to one muscle.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct EvaluationMemo {
+    /// Fibre length → its [`LengthParts`].
+    length: Option<(u64, LengthParts)>,
+    /// (MTU length, fibre length) → tendon force.
+    tendon: Option<([u64; 2], f64)>,
+    /// Each pool's (f_eff, L_eff, S, Y) → Af.
+    af: [Option<([u64; 4], f64)>; MAX_POOLS],
 }
 
 /// The velocity-independent parts of the fibre force at one fibre length
