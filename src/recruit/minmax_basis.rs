@@ -13,6 +13,8 @@
 //! solver still recomputes the basic values from the data and certifies every level from the
 //! data, so the inverse only has to be accurate, not exact.
 
+use super::super::short_vectors::{dot, sub_scaled};
+
 /// Most columns replaced by updates; more are inverted from scratch.
 const MAX_CHANGED: usize = 2;
 /// Updates after which the inverse is recomputed from scratch.
@@ -84,7 +86,7 @@ impl Basis {
         let a = &self.next[i * m..(i + 1) * m];
         for r in 0..m {
             let row = &self.inv[r * m..(r + 1) * m];
-            self.u[r] = row.iter().zip(a).map(|(b, c)| b * c).sum();
+            self.u[r] = dot(row, a);
         }
         let umax = self.u.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
         let alpha = self.u[i];
@@ -100,9 +102,8 @@ impl Basis {
             if r == i || f == 0.0 {
                 continue;
             }
-            for e in 0..m {
-                self.inv[r * m + e] -= f * self.inv[i * m + e];
-            }
+            let (target, pivot) = two_rows(&mut self.inv, m, r, i);
+            sub_scaled(target, f, pivot);
         }
         self.cols[i * m..(i + 1) * m].copy_from_slice(a);
         self.updates += 1;
@@ -172,14 +173,25 @@ pub(super) fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
             }
             let f = a[r * m + c];
             if f != 0.0 {
-                for j in 0..m {
-                    a[r * m + j] -= f * a[c * m + j];
-                    inv[r * m + j] -= f * inv[c * m + j];
-                }
+                let (target, pivot) = two_rows(a, m, r, c);
+                sub_scaled(target, f, pivot);
+                let (target, pivot) = two_rows(inv, m, r, c);
+                sub_scaled(target, f, pivot);
             }
         }
     }
     true
+}
+
+/// Rows `r` (mutable) and `p` (`r ≠ p`) of the row-major `m`-column matrix `a`.
+fn two_rows(a: &mut [f64], m: usize, r: usize, p: usize) -> (&mut [f64], &[f64]) {
+    if r < p {
+        let (lo, hi) = a.split_at_mut(p * m);
+        (&mut lo[r * m..(r + 1) * m], &hi[..m])
+    } else {
+        let (lo, hi) = a.split_at_mut(r * m);
+        (&mut hi[..m], &lo[p * m..(p + 1) * m])
+    }
 }
 
 /// The 3 × 3 case of [`invert`].

@@ -18,10 +18,13 @@
 
 use super::blocks::{Block, BlockData};
 use super::problem::{Frame, RecruitProblem};
+use super::short_vectors::dot;
 
 /// Multiplier above which an activity counts as determined (multipliers are normalised by
 /// `Σ z = 1`).
 pub(crate) const DETERMINED: f64 = 1e-7;
+/// Rows up to which [`balanced`] keeps the residuals in fixed arrays.
+const SHORT: usize = 8;
 /// Relative tolerance of the certificate's primal and dual checks.
 const CERT_TOL: f64 = 1e-9;
 
@@ -127,10 +130,8 @@ pub(crate) fn certify_level(
         if fixed[k] {
             continue;
         }
-        let mut u = 0.0;
-        for (ge, le) in d.b.col(k).iter().zip(lambda) {
-            u -= ge * le;
-        }
+        // −gₖᵀλ: the same bits as subtracting term by term from 0 (up to the sign of a zero).
+        let mut u = -dot(d.b.col(k), lambda);
         let at_lo = a[k] - d.b.lo[k] <= ep;
         let at_hi = d.b.hi[k] - a[k] <= ep;
         let mut is_det = false;
@@ -161,6 +162,23 @@ pub(crate) fn certify_level(
 pub(crate) fn balanced(d: &LexData, a: &[f64]) -> bool {
     let (m, n) = (d.b.m, d.b.n);
     let tmax = d.b.tau_max();
+    if m <= SHORT {
+        // Column by column (`G` is stored by columns), each row's terms still in `k` order.
+        let (mut r, mut mag) = ([0.0; SHORT], [0.0_f64; SHORT]);
+        for e in 0..m {
+            r[e] = -d.b.tau[e];
+            mag[e] = d.b.tau[e].abs();
+        }
+        for k in 0..n {
+            let ak = a[k];
+            for (e, g) in d.b.col(k).iter().enumerate() {
+                let v = g * ak;
+                r[e] += v;
+                mag[e] = mag[e].max(v.abs());
+            }
+        }
+        return (0..m).all(|e| r[e].abs() <= 1e-10 * mag[e].max(tmax).max(1.0));
+    }
     for e in 0..m {
         let mut r = -d.b.tau[e];
         let mut mag = d.b.tau[e].abs();

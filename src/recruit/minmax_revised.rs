@@ -43,6 +43,7 @@ use super::blocks::Block;
 use super::minmax_certificate::{LexData, certify_level, farkas};
 use super::minmax_simplex::{self, LexOutcome, SimplexScratch};
 use super::problem::{Frame, RecruitProblem};
+use super::short_vectors::{add_scaled, dot, sub_scaled};
 use basis::Basis;
 #[cfg(test)]
 use basis::invert3;
@@ -165,6 +166,8 @@ pub(crate) struct RevisedScratch {
     pub(crate) repaired: bool,
     /// Buffers of the levels that the equilibrium alone decides (`minmax_unique.rs`).
     unique: UniqueScratch,
+    /// The ratio test's blocking candidates: (event, room, |rate|).
+    cand: Vec<(Stop, f64, f64)>,
 }
 
 impl RevisedScratch {
@@ -305,6 +308,8 @@ fn prepare(sc: &mut RevisedScratch) {
     sc.unique.size(m);
     reset(&mut sc.cost, nv, 0.0);
     reset(&mut sc.viol, nv, 0);
+    sc.cand.clear();
+    sc.cand.reserve(nv + sc.data.pm.len());
     sc.repair = false;
     // Sized here so that a level's warm start does not allocate.
     reset(&mut sc.saved.x, nv, 0.0);
@@ -367,7 +372,7 @@ fn levels(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize, ub: bool) -
             && sc.x[n] > 0.0
             && let Some(k) = pinned(sc)
         {
-            let hy: f64 = sc.h.iter().zip(&sc.y).map(|(h, y)| h * y).sum();
+            let hy = dot(&sc.h, &sc.y);
             let r = if sc.tied[k] > 0.0 {
                 sc.row_p[k]
             } else {
@@ -441,9 +446,7 @@ fn factor(sc: &mut RevisedScratch) -> bool {
     // Only free activities are tied (fixing one unties it).
     for &k in free.iter() {
         if tied[k] != 0.0 {
-            for (he, ge) in h.iter_mut().zip(data.b.col(k)) {
-                *he += tied[k] * ge;
-            }
+            add_scaled(h, tied[k], data.b.col(k));
         }
     }
     let fill = |head: &[usize], next: &mut [f64]| {
@@ -487,15 +490,11 @@ fn basics(sc: &mut RevisedScratch) {
     sc.rhs.copy_from_slice(&sc.data.b.tau);
     for k in 0..n {
         if sc.pos[k] == NONE && sc.tied[k] == 0.0 && sc.x[k] != 0.0 {
-            for (r, g) in sc.rhs.iter_mut().zip(sc.data.b.col(k)) {
-                *r -= g * sc.x[k];
-            }
+            sub_scaled(&mut sc.rhs, sc.x[k], sc.data.b.col(k));
         }
     }
     if sc.pos[n] == NONE && sc.x[n] != 0.0 {
-        for (r, hh) in sc.rhs.iter_mut().zip(&sc.h) {
-            *r -= hh * sc.x[n];
-        }
+        sub_scaled(&mut sc.rhs, sc.x[n], &sc.h);
     }
     for e in 0..m {
         let v = n + 1 + e;
@@ -505,7 +504,7 @@ fn basics(sc: &mut RevisedScratch) {
     }
     for i in 0..m {
         let row = &sc.basis.inv[i * m..(i + 1) * m];
-        sc.x[sc.head[i]] = row.iter().zip(&sc.rhs).map(|(b, r)| b * r).sum();
+        sc.x[sc.head[i]] = dot(row, &sc.rhs);
     }
     for &k in &sc.free {
         if sc.tied[k] != 0.0 {

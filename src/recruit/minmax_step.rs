@@ -3,6 +3,7 @@
 //! Bland's rule after a run of degenerate steps, the rates of the basic variables along the
 //! chosen move, and Harris's two-pass ratio test over bounds and min/max rows.
 
+use super::super::short_vectors::{add_scaled, dot};
 use super::{HARRIS_TOL, NONE, PRICE_TOL, RevisedScratch, column};
 
 /// The entering move of a step.
@@ -40,14 +41,12 @@ pub(super) fn duals(sc: &mut RevisedScratch) {
             (v == n) as u8 as f64
         };
         if c != 0.0 {
-            for e in 0..m {
-                sc.y[e] += c * sc.basis.inv[i * m + e];
-            }
+            add_scaled(&mut sc.y, c, &sc.basis.inv[i * m..(i + 1) * m]);
         }
     }
     // Read for the free activities only (pricing, the tied rows' multipliers).
     for &k in &sc.free {
-        sc.gy[k] = sc.data.b.col(k).iter().zip(&sc.y).map(|(g, y)| g * y).sum();
+        sc.gy[k] = dot(sc.data.b.col(k), &sc.y);
     }
 }
 
@@ -89,7 +88,7 @@ pub(super) fn price(sc: &RevisedScratch, bland: bool) -> Option<Move> {
         }
     }
     if !sc.phase1 && sc.pos[n] == NONE {
-        let hy: f64 = sc.h.iter().zip(&sc.y).map(|(h, y)| h * y).sum();
+        let hy = dot(&sc.h, &sc.y);
         let dj = if sc.repair { sc.cost[n] } else { 1.0 } - hy;
         let mv = if dj > PRICE_TOL && sc.x[n] > 0.0 && pinned(sc).is_none() {
             Some(Move::Beta(-1.0))
@@ -128,7 +127,7 @@ pub(super) fn rates(sc: &mut RevisedScratch, mv: Move) {
     }
     for i in 0..m {
         let row = &sc.basis.inv[i * m..(i + 1) * m];
-        sc.w[i] = row.iter().zip(&sc.col).map(|(b, c)| b * c).sum();
+        sc.w[i] = dot(row, &sc.col);
     }
     sc.rate.iter_mut().for_each(|r| *r = 0.0);
     match mv {
@@ -152,26 +151,31 @@ pub(super) fn rates(sc: &mut RevisedScratch, mv: Move) {
 }
 
 /// Harris two-pass ratio test over the bounds of every moving variable and, in phase 2, the
-/// rows of the untied activities against β: the blocking event and the step.
-pub(super) fn ratio(sc: &RevisedScratch) -> Option<(Stop, f64)> {
+/// rows of the untied activities against β: the blocking event and the step. The first pass
+/// scans every variable and row and keeps the few that block at all (`cand`); the second
+/// picks among those, in the same order.
+pub(super) fn ratio(sc: &mut RevisedScratch) -> Option<(Stop, f64)> {
     let rmax = sc.rate.iter().fold(1.0_f64, |a, r| a.max(r.abs()));
     let ptol = 1e-9 * rmax;
     let mut tmax = f64::INFINITY;
-    candidates(sc, ptol, |_, room, a| {
-        tmax = tmax.min((room.max(0.0) + HARRIS_TOL) / a)
-    });
-    if !tmax.is_finite() {
-        return None;
-    }
-    let mut pick = None;
-    let mut big = 0.0;
+    let mut cand = std::mem::take(&mut sc.cand);
+    cand.clear();
     candidates(sc, ptol, |ev, room, a| {
-        let ratio = room.max(0.0) / a;
-        if ratio <= tmax && a > big {
-            big = a;
-            pick = Some((ev, ratio));
-        }
+        tmax = tmax.min((room.max(0.0) + HARRIS_TOL) / a);
+        cand.push((ev, room, a));
     });
+    let mut pick = None;
+    if tmax.is_finite() {
+        let mut big = 0.0;
+        for &(ev, room, a) in &cand {
+            let ratio = room.max(0.0) / a;
+            if ratio <= tmax && a > big {
+                big = a;
+                pick = Some((ev, ratio));
+            }
+        }
+    }
+    sc.cand = cand;
     pick
 }
 

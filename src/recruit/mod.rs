@@ -49,6 +49,7 @@ mod newton;
 mod problem;
 mod program;
 mod settings;
+mod short_vectors;
 mod solver;
 pub mod synthetic;
 mod trial;
