@@ -71,8 +71,19 @@ impl Basis {
         if !self.valid || self.updates >= REFRESH {
             return false;
         }
-        let changed = (0..m).filter(|&i| self.differs(m, i)).count();
-        changed <= MAX_CHANGED && (0..m).all(|i| !self.differs(m, i) || self.replace(m, i))
+        // The positions that changed, compared once.
+        let mut changed = [0usize; MAX_CHANGED];
+        let mut count = 0;
+        for i in 0..m {
+            if self.differs(m, i) {
+                if count == MAX_CHANGED {
+                    return false;
+                }
+                changed[count] = i;
+                count += 1;
+            }
+        }
+        changed[..count].iter().all(|&i| self.replace(m, i))
     }
 
     /// Column `i` of `next` is not the one `inv` inverts.

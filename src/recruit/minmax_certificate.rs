@@ -126,12 +126,12 @@ pub(crate) fn certify_level(
     // Dual: bound multipliers u_k = −g_kᵀλ + Σ_r s_r z_r, recomputed from G.
     det.iter_mut().for_each(|v| *v = false);
     let mut any = false;
-    for k in 0..n {
+    for (k, g) in d.b.g.chunks_exact(d.b.m.max(1)).enumerate() {
         if fixed[k] {
             continue;
         }
         // −gₖᵀλ: the same bits as subtracting term by term from 0 (up to the sign of a zero).
-        let mut u = -dot(d.b.col(k), lambda);
+        let mut u = -dot(g, lambda);
         let at_lo = a[k] - d.b.lo[k] <= ep;
         let at_hi = d.b.hi[k] - a[k] <= ep;
         let mut is_det = false;
@@ -169,12 +169,11 @@ pub(crate) fn balanced(d: &LexData, a: &[f64]) -> bool {
             r[e] = -d.b.tau[e];
             mag[e] = d.b.tau[e].abs();
         }
-        for k in 0..n {
-            let ak = a[k];
-            for (e, g) in d.b.col(k).iter().enumerate() {
-                let v = g * ak;
-                r[e] += v;
-                mag[e] = mag[e].max(v.abs());
+        for (g, &ak) in d.b.g.chunks_exact(m.max(1)).zip(a) {
+            for ((re, me), ge) in r.iter_mut().zip(mag.iter_mut()).zip(g) {
+                let v = ge * ak;
+                *re += v;
+                *me = me.max(v.abs());
             }
         }
         return (0..m).all(|e| r[e].abs() <= 1e-10 * mag[e].max(tmax).max(1.0));

@@ -124,8 +124,10 @@ pub(crate) struct RevisedScratch {
     /// Sign `s` of the min/max row an activity is tied to (`a_k = s β`), 0 when untied.
     tied: Vec<f64>,
     fixed: Vec<bool>,
-    /// The activities not fixed, in increasing order (what every scan visits).
+    /// The activities not fixed, in increasing order (what every scan visits), and their
+    /// columns of `G` side by side (`free_g`, `m` each), so that the scans read them in order.
     free: Vec<usize>,
+    free_g: Vec<f64>,
     /// Variable at each basis position, and basis position of each variable (`NONE`).
     head: Vec<usize>,
     pos: Vec<usize>,
@@ -337,6 +339,10 @@ fn prepare(sc: &mut RevisedScratch) {
 fn refresh_free(sc: &mut RevisedScratch) {
     sc.free.clear();
     sc.free.extend((0..sc.data.b.n).filter(|&k| !sc.fixed[k]));
+    sc.free_g.clear();
+    for &k in &sc.free {
+        sc.free_g.extend_from_slice(sc.data.b.col(k));
+    }
 }
 
 /// Phase 2 from a feasible point: the level LPs to the end, each optimum certified before its
@@ -439,14 +445,15 @@ fn factor(sc: &mut RevisedScratch) -> bool {
         tied,
         phase1,
         free,
+        free_g,
         ..
     } = sc;
     let (m, n) = (data.b.m, data.b.n);
     h.iter_mut().for_each(|v| *v = 0.0);
     // Only free activities are tied (fixing one unties it).
-    for &k in free.iter() {
+    for (&k, g) in free.iter().zip(free_g.chunks_exact(m.max(1))) {
         if tied[k] != 0.0 {
-            add_scaled(h, tied[k], data.b.col(k));
+            add_scaled(h, tied[k], g);
         }
     }
     let fill = |head: &[usize], next: &mut [f64]| {
@@ -488,9 +495,9 @@ fn factor(sc: &mut RevisedScratch) -> bool {
 fn basics(sc: &mut RevisedScratch) {
     let (m, n) = (sc.data.b.m, sc.data.b.n);
     sc.rhs.copy_from_slice(&sc.data.b.tau);
-    for k in 0..n {
+    for (k, g) in sc.data.b.g.chunks_exact(m.max(1)).enumerate() {
         if sc.pos[k] == NONE && sc.tied[k] == 0.0 && sc.x[k] != 0.0 {
-            sub_scaled(&mut sc.rhs, sc.x[k], sc.data.b.col(k));
+            sub_scaled(&mut sc.rhs, sc.x[k], g);
         }
     }
     if sc.pos[n] == NONE && sc.x[n] != 0.0 {

@@ -45,8 +45,8 @@ pub(super) fn duals(sc: &mut RevisedScratch) {
         }
     }
     // Read for the free activities only (pricing, the tied rows' multipliers).
-    for &k in &sc.free {
-        sc.gy[k] = dot(sc.data.b.col(k), &sc.y);
+    for (&k, g) in sc.free.iter().zip(sc.free_g.chunks_exact(m.max(1))) {
+        sc.gy[k] = dot(g, &sc.y);
     }
 }
 

@@ -157,4 +157,5 @@ pub(super) fn fix_free(sc: &mut RevisedScratch) {
         sc.ub[k] = sc.x[k];
     }
     sc.free.clear();
+    sc.free_g.clear();
 }

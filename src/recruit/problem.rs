@@ -86,24 +86,24 @@ pub struct RecruitProblem {
     /// For each unknown, its structural rows (coordinates), sorted.
     columns: Vec<Vec<usize>>,
     excluded: Vec<bool>,
-    /// `allowed[j·ncoord + c]`: a frame may have a nonzero `C[(c, j)]` (c in unknown j's
-    /// pattern, or excluded), laid out as `C` is, so that [`check_frame`](Self::check_frame)
-    /// checks a whole frame in one pass.
-    allowed: Vec<bool>,
+    /// `forbidden[j·ncoord + c]`: 0 where a frame may have a nonzero `C[(c, j)]` (c in unknown
+    /// j's pattern, or excluded), 1 where it must be zero; laid out as `C` is, so that
+    /// [`check_frame`](Self::check_frame) checks a whole frame in one pass of arithmetic.
+    forbidden: Vec<f64>,
 }
 
-/// The [`RecruitProblem::allowed`] mask of `columns` and `excluded`.
-fn allowed_mask(columns: &[Vec<usize>], excluded: &[bool]) -> Vec<bool> {
+/// The [`RecruitProblem::forbidden`] mask of `columns` and `excluded`.
+fn forbidden_mask(columns: &[Vec<usize>], excluded: &[bool]) -> Vec<f64> {
     let m = excluded.len();
-    let mut allowed = Vec::with_capacity(m * columns.len());
+    let mut forbidden = Vec::with_capacity(m * columns.len());
     for col in columns {
-        let start = allowed.len();
-        allowed.extend_from_slice(excluded);
+        let start = forbidden.len();
+        forbidden.extend(excluded.iter().map(|&e| if e { 0.0 } else { 1.0 }));
         for &c in col {
-            allowed[start + c] = true;
+            forbidden[start + c] = 0.0;
         }
     }
-    allowed
+    forbidden
 }
 
 impl RecruitProblem {
@@ -166,7 +166,7 @@ impl RecruitProblem {
         Ok(RecruitProblem {
             coordinate_names,
             unknowns,
-            allowed: allowed_mask(&columns, &excluded),
+            forbidden: forbidden_mask(&columns, &excluded),
             columns,
             excluded,
         })
@@ -202,7 +202,7 @@ impl RecruitProblem {
         match self.excluded.get_mut(index) {
             Some(e) => {
                 *e = true;
-                self.allowed = allowed_mask(&self.columns, &self.excluded);
+                self.forbidden = forbidden_mask(&self.columns, &self.excluded);
                 Ok(())
             }
             None => Err(RecruitError::DimensionMismatch {
@@ -271,15 +271,27 @@ impl RecruitProblem {
             time: f.time,
             what,
         };
-        // One branch-free pass over the frame (every entry finite, nonzero only where allowed);
-        // on failure the loops below find the first offending entry for the message.
+        // One pass of arithmetic over the frame, in four lanes that the compiler vectorises:
+        // `(v − v) + v·forbidden` is 0 exactly when v is finite and zero or allowed (NaN for a
+        // non-finite v), so the lanes' sums of its magnitude stay 0 exactly when the frame is
+        // good. On failure the loops below find the first offending entry for the message.
         let mut ok = f.time.is_finite();
         for &t in f.tau.iter() {
             ok &= t.is_finite();
         }
-        for (&v, &a) in f.c.as_slice().iter().zip(&self.allowed) {
-            ok &= v.is_finite() & (a | (v == 0.0));
+        let (cs, fs) = (f.c.as_slice(), &self.forbidden[..]);
+        let mut lanes = [0.0_f64; 4];
+        let (c4, f4) = (cs.chunks_exact(4), fs.chunks_exact(4));
+        let tail = c4.remainder().iter().zip(f4.remainder());
+        for (c, b) in c4.zip(f4) {
+            for l in 0..4 {
+                lanes[l] += ((c[l] - c[l]) + c[l] * b[l]).abs();
+            }
         }
+        for (&v, &b) in tail {
+            lanes[0] += ((v - v) + v * b).abs();
+        }
+        ok &= lanes.iter().all(|&s| s == 0.0);
         if ok {
             return Ok(());
         }

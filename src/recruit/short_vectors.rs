@@ -9,7 +9,7 @@
 //! same bits as the iterator loops they replace.
 
 /// `Σ a_i b_i` in index order; `a` and `b` of equal length.
-#[inline]
+#[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     debug_assert_eq!(a.len(), b.len());
     match a.len() {
@@ -26,7 +26,7 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// `y_i += s · x_i`; `y` and `x` of equal length.
-#[inline]
+#[inline(always)]
 pub(crate) fn add_scaled(y: &mut [f64], s: f64, x: &[f64]) {
     debug_assert_eq!(y.len(), x.len());
     match y.len() {
@@ -44,7 +44,7 @@ pub(crate) fn add_scaled(y: &mut [f64], s: f64, x: &[f64]) {
 
 /// `y_i −= s · x_i`; `y` and `x` of equal length (not `add_scaled(y, −s, x)`: `y − s·x` and
 /// `y + (−s)·x` are the same bits, but callers read better with the sign they mean).
-#[inline]
+#[inline(always)]
 pub(crate) fn sub_scaled(y: &mut [f64], s: f64, x: &[f64]) {
     debug_assert_eq!(y.len(), x.len());
     match y.len() {
