@@ -13,7 +13,7 @@
 //! solver still recomputes the basic values from the data and certifies every level from the
 //! data, so the inverse only has to be accurate, not exact.
 
-use super::super::short_vectors::{dot, sub_scaled};
+use super::super::short_vectors::{dot, max_abs, sub_scaled};
 
 /// Most columns replaced by updates; more are inverted from scratch.
 const MAX_CHANGED: usize = 2;
@@ -38,6 +38,8 @@ pub(super) struct Basis {
     u: Vec<f64>,
     valid: bool,
     updates: usize,
+    /// Changes of `inv` so far (each update or inversion), to tell whether it changed.
+    pub(super) version: u64,
 }
 
 impl Basis {
@@ -99,7 +101,7 @@ impl Basis {
             let row = &self.inv[r * m..(r + 1) * m];
             self.u[r] = dot(row, a);
         }
-        let umax = self.u.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+        let umax = max_abs(0.0, &self.u);
         let alpha = self.u[i];
         if !(alpha.abs() > PIVOT_TOL * umax && umax.is_finite()) {
             return false;
@@ -118,6 +120,7 @@ impl Basis {
         }
         self.cols[i * m..(i + 1) * m].copy_from_slice(a);
         self.updates += 1;
+        self.version += 1;
         true
     }
 
@@ -134,6 +137,7 @@ impl Basis {
         std::mem::swap(&mut self.inv, &mut self.spare);
         self.cols.copy_from_slice(&self.next);
         self.updates = 0;
+        self.version += 1;
         self.valid = true;
         true
     }
@@ -147,7 +151,7 @@ pub(super) fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
     if m == 3 {
         return invert3(a, inv);
     }
-    let scale = a.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    let scale = max_abs(0.0, a);
     if !(scale > 0.0 && scale.is_finite()) {
         return false;
     }

@@ -18,7 +18,7 @@
 
 use super::blocks::{Block, BlockData};
 use super::problem::{Frame, RecruitProblem};
-use super::short_vectors::dot;
+use super::short_vectors::{dot, max_abs};
 
 /// Multiplier above which an activity counts as determined (multipliers are normalised by
 /// `Σ z = 1`).
@@ -83,11 +83,8 @@ pub(crate) fn certify_level(
     det: &mut [bool],
 ) -> bool {
     let n = d.b.n;
-    let lmax = lambda.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
-    let mut amax = beta.abs();
-    for k in 0..n {
-        amax = amax.max(a[k].abs());
-    }
+    let lmax = max_abs(0.0, lambda);
+    let amax = max_abs(beta.abs(), &a[..n]);
     let gmax = d.gmax;
     let ep = CERT_TOL * amax.max(1.0);
     let ed = CERT_TOL * (gmax * lmax).max(1.0);
@@ -173,7 +170,10 @@ pub(crate) fn balanced(d: &LexData, a: &[f64]) -> bool {
             for ((re, me), ge) in r.iter_mut().zip(mag.iter_mut()).zip(g) {
                 let v = ge * ak;
                 *re += v;
-                *me = me.max(v.abs());
+                // `me.max(|v|)` by a comparison (the same value, one instruction).
+                if v.abs() > *me {
+                    *me = v.abs();
+                }
             }
         }
         return (0..m).all(|e| r[e].abs() <= 1e-10 * mag[e].max(tmax).max(1.0));
@@ -198,7 +198,7 @@ pub(crate) fn balanced(d: &LexData, a: &[f64]) -> bool {
 /// infeasibility): `V = yᵀτ − Σ_k max(s_k lo_k, s_k hi_k) > 0` with `s_k = g_kᵀy`, where an
 /// infinite bound in the direction of `s_k` is allowed only for `|s_k|` at rounding level.
 pub(crate) fn farkas(d: &LexData, y: &[f64]) -> bool {
-    let ymax = y.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let ymax = max_abs(0.0, y);
     if !(ymax > 0.0 && ymax.is_finite()) {
         return false;
     }

@@ -168,6 +168,10 @@ pub(crate) struct RevisedScratch {
     pub(crate) repaired: bool,
     /// Buffers of the levels that the equilibrium alone decides (`minmax_unique.rs`).
     unique: UniqueScratch,
+    /// The basic values were just computed from the data for the current basis (a warm
+    /// start that [`warm::try_basis`] found feasible): the next [`run`] need not recompute
+    /// them unless its first factorization changes the inverse.
+    fresh: bool,
     /// The ratio test's blocking candidates: (event, room, |rate|).
     cand: Vec<(Stop, f64, f64)>,
 }
@@ -313,6 +317,7 @@ fn prepare(sc: &mut RevisedScratch) {
     sc.cand.clear();
     sc.cand.reserve(nv + sc.data.pm.len());
     sc.repair = false;
+    sc.fresh = false;
     // Sized here so that a level's warm start does not allocate.
     reset(&mut sc.saved.x, nv, 0.0);
     reset(&mut sc.saved.head, m, NONE);
@@ -528,14 +533,20 @@ fn run(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
     // Steps since the basic values were last recomputed from the data (they move with each
     // step in between).
     let mut moved = usize::MAX;
+    let mut fresh = std::mem::take(&mut sc.fresh);
     loop {
+        let version = sc.basis.version;
         if !factor(sc) {
             return false;
         }
         if moved >= REBASE {
-            basics(sc);
+            // The same bits as recomputing: the same basis, inverse and nonbasic values.
+            if !(fresh && version == sc.basis.version) {
+                basics(sc);
+            }
             moved = 0;
         }
+        fresh = false;
         if sc.repair && !violations(sc) {
             return true;
         }

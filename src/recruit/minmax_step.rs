@@ -3,7 +3,7 @@
 //! Bland's rule after a run of degenerate steps, the rates of the basic variables along the
 //! chosen move, and Harris's two-pass ratio test over bounds and min/max rows.
 
-use super::super::short_vectors::{add_scaled, dot};
+use super::super::short_vectors::{add_scaled, dot, max_abs};
 use super::{HARRIS_TOL, NONE, PRICE_TOL, RevisedScratch, column};
 
 /// The entering move of a step.
@@ -155,7 +155,7 @@ pub(super) fn rates(sc: &mut RevisedScratch, mv: Move) {
 /// scans every variable and row and keeps the few that block at all (`cand`); the second
 /// picks among those, in the same order.
 pub(super) fn ratio(sc: &mut RevisedScratch) -> Option<(Stop, f64)> {
-    let rmax = sc.rate.iter().fold(1.0_f64, |a, r| a.max(r.abs()));
+    let rmax = max_abs(1.0, &sc.rate);
     let ptol = 1e-9 * rmax;
     let mut tmax = f64::INFINITY;
     let mut cand = std::mem::take(&mut sc.cand);

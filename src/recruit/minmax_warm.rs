@@ -2,6 +2,7 @@
 //! basis kept for the next frame of the chunk, tried there when it is still feasible. Nothing
 //! here certifies anything: every level is certified by the caller whichever its start.
 
+use super::super::short_vectors::max_abs;
 use super::{HARRIS_TOL, NONE, RevisedScratch, basics, factor, run};
 
 /// The optimal bases of the levels of the last certified solve, the next frame's start.
@@ -62,6 +63,7 @@ pub(super) fn warm_start(sc: &mut RevisedScratch) -> Option<bool> {
 /// repairs, restores or starts cold.
 fn try_basis(sc: &mut RevisedScratch, level: usize) -> Option<bool> {
     let (m, n) = (sc.data.b.m, sc.data.b.n);
+    sc.fresh = false;
     if level >= sc.warm.count {
         return None;
     }
@@ -107,12 +109,14 @@ fn try_basis(sc: &mut RevisedScratch, level: usize) -> Option<bool> {
         return None;
     }
     basics(sc);
-    let scale = sc.x.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    let scale = max_abs(1.0, &sc.x);
     let tol = HARRIS_TOL * scale;
     let beta = sc.x[n];
     let inside = (0..sc.x.len()).all(|v| sc.x[v] >= sc.lb[v] - tol && sc.x[v] <= sc.ub[v] + tol);
     let rows = (sc.data.pm.iter()).all(|&(k, s)| sc.fixed[k] || s * sc.x[k] <= beta + tol);
-    Some(inside && rows && beta >= -tol)
+    let feasible = inside && rows && beta >= -tol;
+    sc.fresh = feasible;
+    Some(feasible)
 }
 
 /// Makes an infeasible warm start (`try_basis` gave `Some(false)`) feasible by the primal simplex
@@ -126,7 +130,7 @@ fn try_basis(sc: &mut RevisedScratch, level: usize) -> Option<bool> {
 /// its bounds, or when no step reduces the infeasibility within a few steps.
 pub(super) fn repair(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
     let m = sc.data.b.m;
-    let scale = sc.x.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    let scale = max_abs(1.0, &sc.x);
     let tol = HARRIS_TOL * scale;
     let tied_out = (sc.free.iter())
         .any(|&k| sc.tied[k] != 0.0 && (sc.x[k] < sc.lb[k] - tol || sc.x[k] > sc.ub[k] + tol));
@@ -145,7 +149,7 @@ pub(super) fn repair(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) 
 /// scale (as [`try_basis`] tests).
 pub(super) fn violations(sc: &mut RevisedScratch) -> bool {
     let n = sc.data.b.n;
-    let scale = sc.x.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    let scale = max_abs(1.0, &sc.x);
     let tol = HARRIS_TOL * scale;
     sc.rtol = tol;
     sc.cost.iter_mut().for_each(|c| *c = 0.0);

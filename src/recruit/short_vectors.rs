@@ -60,6 +60,21 @@ pub(crate) fn sub_scaled(y: &mut [f64], s: f64, x: &[f64]) {
     }
 }
 
+/// `max(start, max_i |x_i|)`, NaN entries skipped as in a fold of `f64::max` (the same
+/// value), by a comparison that compiles to one instruction where `f64::max`'s NaN rules
+/// take several.
+#[inline(always)]
+pub(crate) fn max_abs(start: f64, xs: &[f64]) -> f64 {
+    let mut m = start;
+    for x in xs {
+        let a = x.abs();
+        if a > m {
+            m = a;
+        }
+    }
+    m
+}
+
 #[inline(always)]
 fn dot_fixed<const N: usize>(a: &[f64], b: &[f64]) -> f64 {
     let (a, b): (&[f64; N], &[f64; N]) = (a.try_into().unwrap(), b.try_into().unwrap());
@@ -111,6 +126,10 @@ mod tests {
             y2.iter_mut().zip(&a).for_each(|(p, q)| *p -= q * s);
             assert_eq!(y1, y2, "sub_scaled, length {len}");
         }
+        let xs = [0.5, f64::NAN, -3.0, 2.0, -0.0];
+        let want = xs.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+        assert_eq!(max_abs(1.0, &xs), want);
+        assert_eq!(max_abs(0.0, &[f64::NAN]), 0.0);
         assert!(
             dot(&[], &[]).is_sign_negative(),
             "the empty sum is −0.0, as Iterator::sum's"
