@@ -68,7 +68,10 @@ pub struct RecruitSettings {
     /// the same certified Newton solves (to ~1e-12 instead of Clarabel's ~1e-5).
     pub fast_path: bool,
     /// Frames per chunk for the fast path's warm start. Chunks are fixed by frame
-    /// index, so results do not depend on the thread count. Default 16.
+    /// index, so results do not depend on the thread count. Default 64: each chunk's first
+    /// frame starts cold, which costs about 2.5 warm frames for min/max strict on Rajagopal's
+    /// legs (1.1 M against 0.45 M instructions), while 64 still gives a 2.5 s walk at 60 Hz
+    /// three chunks for two cores (16 before: 9 cold starts in 136 frames, 8 % of the work).
     pub chunk_frames: usize,
     /// How min/max strict picks the determined activities. Default [`DeterminedTest::Duals`].
     pub determined_test: DeterminedTest,
@@ -84,7 +87,7 @@ impl Default for RecruitSettings {
             max_iterations: 200,
             block_splitting: true,
             fast_path: true,
-            chunk_frames: 16,
+            chunk_frames: 64,
             determined_test: DeterminedTest::Duals,
         }
     }
