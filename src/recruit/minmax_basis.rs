@@ -13,6 +13,8 @@
 //! solver still recomputes the basic values from the data and certifies every level from the
 //! data, so the inverse only has to be accurate, not exact.
 
+use super::super::short_vectors::{dot, max_abs, sub_scaled};
+
 /// Most columns replaced by updates; more are inverted from scratch.
 const MAX_CHANGED: usize = 2;
 /// Updates after which the inverse is recomputed from scratch.
@@ -36,6 +38,8 @@ pub(super) struct Basis {
     u: Vec<f64>,
     valid: bool,
     updates: usize,
+    /// Changes of `inv` so far (each update or inversion), to tell whether it changed.
+    pub(super) version: u64,
 }
 
 impl Basis {
@@ -69,8 +73,19 @@ impl Basis {
         if !self.valid || self.updates >= REFRESH {
             return false;
         }
-        let changed = (0..m).filter(|&i| self.differs(m, i)).count();
-        changed <= MAX_CHANGED && (0..m).all(|i| !self.differs(m, i) || self.replace(m, i))
+        // The positions that changed, compared once.
+        let mut changed = [0usize; MAX_CHANGED];
+        let mut count = 0;
+        for i in 0..m {
+            if self.differs(m, i) {
+                if count == MAX_CHANGED {
+                    return false;
+                }
+                changed[count] = i;
+                count += 1;
+            }
+        }
+        changed[..count].iter().all(|&i| self.replace(m, i))
     }
 
     /// Column `i` of `next` is not the one `inv` inverts.
@@ -84,9 +99,9 @@ impl Basis {
         let a = &self.next[i * m..(i + 1) * m];
         for r in 0..m {
             let row = &self.inv[r * m..(r + 1) * m];
-            self.u[r] = row.iter().zip(a).map(|(b, c)| b * c).sum();
+            self.u[r] = dot(row, a);
         }
-        let umax = self.u.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+        let umax = max_abs(0.0, &self.u);
         let alpha = self.u[i];
         if !(alpha.abs() > PIVOT_TOL * umax && umax.is_finite()) {
             return false;
@@ -100,12 +115,12 @@ impl Basis {
             if r == i || f == 0.0 {
                 continue;
             }
-            for e in 0..m {
-                self.inv[r * m + e] -= f * self.inv[i * m + e];
-            }
+            let (target, pivot) = two_rows(&mut self.inv, m, r, i);
+            sub_scaled(target, f, pivot);
         }
         self.cols[i * m..(i + 1) * m].copy_from_slice(a);
         self.updates += 1;
+        self.version += 1;
         true
     }
 
@@ -122,6 +137,7 @@ impl Basis {
         std::mem::swap(&mut self.inv, &mut self.spare);
         self.cols.copy_from_slice(&self.next);
         self.updates = 0;
+        self.version += 1;
         self.valid = true;
         true
     }
@@ -135,7 +151,7 @@ pub(super) fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
     if m == 3 {
         return invert3(a, inv);
     }
-    let scale = a.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+    let scale = max_abs(0.0, a);
     if !(scale > 0.0 && scale.is_finite()) {
         return false;
     }
@@ -172,14 +188,25 @@ pub(super) fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
             }
             let f = a[r * m + c];
             if f != 0.0 {
-                for j in 0..m {
-                    a[r * m + j] -= f * a[c * m + j];
-                    inv[r * m + j] -= f * inv[c * m + j];
-                }
+                let (target, pivot) = two_rows(a, m, r, c);
+                sub_scaled(target, f, pivot);
+                let (target, pivot) = two_rows(inv, m, r, c);
+                sub_scaled(target, f, pivot);
             }
         }
     }
     true
+}
+
+/// Rows `r` (mutable) and `p` (`r ≠ p`) of the row-major `m`-column matrix `a`.
+fn two_rows(a: &mut [f64], m: usize, r: usize, p: usize) -> (&mut [f64], &[f64]) {
+    if r < p {
+        let (lo, hi) = a.split_at_mut(p * m);
+        (&mut lo[r * m..(r + 1) * m], &hi[..m])
+    } else {
+        let (lo, hi) = a.split_at_mut(r * m);
+        (&mut hi[..m], &lo[p * m..(p + 1) * m])
+    }
 }
 
 /// The 3 × 3 case of [`invert`].

@@ -18,10 +18,13 @@
 
 use super::blocks::{Block, BlockData};
 use super::problem::{Frame, RecruitProblem};
+use super::short_vectors::{dot, max_abs};
 
 /// Multiplier above which an activity counts as determined (multipliers are normalised by
 /// `Σ z = 1`).
 pub(crate) const DETERMINED: f64 = 1e-7;
+/// Rows up to which [`balanced`] keeps the residuals in fixed arrays.
+const SHORT: usize = 8;
 /// Relative tolerance of the certificate's primal and dual checks.
 const CERT_TOL: f64 = 1e-9;
 
@@ -80,11 +83,8 @@ pub(crate) fn certify_level(
     det: &mut [bool],
 ) -> bool {
     let n = d.b.n;
-    let lmax = lambda.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
-    let mut amax = beta.abs();
-    for k in 0..n {
-        amax = amax.max(a[k].abs());
-    }
+    let lmax = max_abs(0.0, lambda);
+    let amax = max_abs(beta.abs(), &a[..n]);
     let gmax = d.gmax;
     let ep = CERT_TOL * amax.max(1.0);
     let ed = CERT_TOL * (gmax * lmax).max(1.0);
@@ -123,14 +123,12 @@ pub(crate) fn certify_level(
     // Dual: bound multipliers u_k = −g_kᵀλ + Σ_r s_r z_r, recomputed from G.
     det.iter_mut().for_each(|v| *v = false);
     let mut any = false;
-    for k in 0..n {
+    for (k, g) in d.b.g.chunks_exact(d.b.m.max(1)).enumerate() {
         if fixed[k] {
             continue;
         }
-        let mut u = 0.0;
-        for (ge, le) in d.b.col(k).iter().zip(lambda) {
-            u -= ge * le;
-        }
+        // −gₖᵀλ: the same bits as subtracting term by term from 0 (up to the sign of a zero).
+        let mut u = -dot(g, lambda);
         let at_lo = a[k] - d.b.lo[k] <= ep;
         let at_hi = d.b.hi[k] - a[k] <= ep;
         let mut is_det = false;
@@ -161,6 +159,25 @@ pub(crate) fn certify_level(
 pub(crate) fn balanced(d: &LexData, a: &[f64]) -> bool {
     let (m, n) = (d.b.m, d.b.n);
     let tmax = d.b.tau_max();
+    if m <= SHORT {
+        // Column by column (`G` is stored by columns), each row's terms still in `k` order.
+        let (mut r, mut mag) = ([0.0; SHORT], [0.0_f64; SHORT]);
+        for e in 0..m {
+            r[e] = -d.b.tau[e];
+            mag[e] = d.b.tau[e].abs();
+        }
+        for (g, &ak) in d.b.g.chunks_exact(m.max(1)).zip(a) {
+            for ((re, me), ge) in r.iter_mut().zip(mag.iter_mut()).zip(g) {
+                let v = ge * ak;
+                *re += v;
+                // `me.max(|v|)` by a comparison (the same value, one instruction).
+                if v.abs() > *me {
+                    *me = v.abs();
+                }
+            }
+        }
+        return (0..m).all(|e| r[e].abs() <= 1e-10 * mag[e].max(tmax).max(1.0));
+    }
     for e in 0..m {
         let mut r = -d.b.tau[e];
         let mut mag = d.b.tau[e].abs();
@@ -181,7 +198,7 @@ pub(crate) fn balanced(d: &LexData, a: &[f64]) -> bool {
 /// infeasibility): `V = yᵀτ − Σ_k max(s_k lo_k, s_k hi_k) > 0` with `s_k = g_kᵀy`, where an
 /// infinite bound in the direction of `s_k` is allowed only for `|s_k|` at rounding level.
 pub(crate) fn farkas(d: &LexData, y: &[f64]) -> bool {
-    let ymax = y.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let ymax = max_abs(0.0, y);
     if !(ymax > 0.0 && ymax.is_finite()) {
         return false;
     }

@@ -43,6 +43,7 @@ use super::blocks::Block;
 use super::minmax_certificate::{LexData, certify_level, farkas};
 use super::minmax_simplex::{self, LexOutcome, SimplexScratch};
 use super::problem::{Frame, RecruitProblem};
+use super::short_vectors::{add_scaled, dot, sub_scaled};
 use basis::Basis;
 #[cfg(test)]
 use basis::invert3;
@@ -123,8 +124,10 @@ pub(crate) struct RevisedScratch {
     /// Sign `s` of the min/max row an activity is tied to (`a_k = s β`), 0 when untied.
     tied: Vec<f64>,
     fixed: Vec<bool>,
-    /// The activities not fixed, in increasing order (what every scan visits).
+    /// The activities not fixed, in increasing order (what every scan visits), and their
+    /// columns of `G` side by side (`free_g`, `m` each), so that the scans read them in order.
     free: Vec<usize>,
+    free_g: Vec<f64>,
     /// Variable at each basis position, and basis position of each variable (`NONE`).
     head: Vec<usize>,
     pos: Vec<usize>,
@@ -165,6 +168,12 @@ pub(crate) struct RevisedScratch {
     pub(crate) repaired: bool,
     /// Buffers of the levels that the equilibrium alone decides (`minmax_unique.rs`).
     unique: UniqueScratch,
+    /// The basic values were just computed from the data for the current basis (a warm
+    /// start that [`warm::try_basis`] found feasible): the next [`run`] need not recompute
+    /// them unless its first factorization changes the inverse.
+    fresh: bool,
+    /// The ratio test's blocking candidates: (event, room, |rate|).
+    cand: Vec<(Stop, f64, f64)>,
 }
 
 impl RevisedScratch {
@@ -305,7 +314,10 @@ fn prepare(sc: &mut RevisedScratch) {
     sc.unique.size(m);
     reset(&mut sc.cost, nv, 0.0);
     reset(&mut sc.viol, nv, 0);
+    sc.cand.clear();
+    sc.cand.reserve(nv + sc.data.pm.len());
     sc.repair = false;
+    sc.fresh = false;
     // Sized here so that a level's warm start does not allocate.
     reset(&mut sc.saved.x, nv, 0.0);
     reset(&mut sc.saved.head, m, NONE);
@@ -332,6 +344,10 @@ fn prepare(sc: &mut RevisedScratch) {
 fn refresh_free(sc: &mut RevisedScratch) {
     sc.free.clear();
     sc.free.extend((0..sc.data.b.n).filter(|&k| !sc.fixed[k]));
+    sc.free_g.clear();
+    for &k in &sc.free {
+        sc.free_g.extend_from_slice(sc.data.b.col(k));
+    }
 }
 
 /// Phase 2 from a feasible point: the level LPs to the end, each optimum certified before its
@@ -367,7 +383,7 @@ fn levels(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize, ub: bool) -
             && sc.x[n] > 0.0
             && let Some(k) = pinned(sc)
         {
-            let hy: f64 = sc.h.iter().zip(&sc.y).map(|(h, y)| h * y).sum();
+            let hy = dot(&sc.h, &sc.y);
             let r = if sc.tied[k] > 0.0 {
                 sc.row_p[k]
             } else {
@@ -434,16 +450,15 @@ fn factor(sc: &mut RevisedScratch) -> bool {
         tied,
         phase1,
         free,
+        free_g,
         ..
     } = sc;
     let (m, n) = (data.b.m, data.b.n);
     h.iter_mut().for_each(|v| *v = 0.0);
     // Only free activities are tied (fixing one unties it).
-    for &k in free.iter() {
+    for (&k, g) in free.iter().zip(free_g.chunks_exact(m.max(1))) {
         if tied[k] != 0.0 {
-            for (he, ge) in h.iter_mut().zip(data.b.col(k)) {
-                *he += tied[k] * ge;
-            }
+            add_scaled(h, tied[k], g);
         }
     }
     let fill = |head: &[usize], next: &mut [f64]| {
@@ -485,17 +500,13 @@ fn factor(sc: &mut RevisedScratch) -> bool {
 fn basics(sc: &mut RevisedScratch) {
     let (m, n) = (sc.data.b.m, sc.data.b.n);
     sc.rhs.copy_from_slice(&sc.data.b.tau);
-    for k in 0..n {
+    for (k, g) in sc.data.b.g.chunks_exact(m.max(1)).enumerate() {
         if sc.pos[k] == NONE && sc.tied[k] == 0.0 && sc.x[k] != 0.0 {
-            for (r, g) in sc.rhs.iter_mut().zip(sc.data.b.col(k)) {
-                *r -= g * sc.x[k];
-            }
+            sub_scaled(&mut sc.rhs, sc.x[k], g);
         }
     }
     if sc.pos[n] == NONE && sc.x[n] != 0.0 {
-        for (r, hh) in sc.rhs.iter_mut().zip(&sc.h) {
-            *r -= hh * sc.x[n];
-        }
+        sub_scaled(&mut sc.rhs, sc.x[n], &sc.h);
     }
     for e in 0..m {
         let v = n + 1 + e;
@@ -505,7 +516,7 @@ fn basics(sc: &mut RevisedScratch) {
     }
     for i in 0..m {
         let row = &sc.basis.inv[i * m..(i + 1) * m];
-        sc.x[sc.head[i]] = row.iter().zip(&sc.rhs).map(|(b, r)| b * r).sum();
+        sc.x[sc.head[i]] = dot(row, &sc.rhs);
     }
     for &k in &sc.free {
         if sc.tied[k] != 0.0 {
@@ -522,14 +533,20 @@ fn run(sc: &mut RevisedScratch, pivots: &mut usize, limit: usize) -> bool {
     // Steps since the basic values were last recomputed from the data (they move with each
     // step in between).
     let mut moved = usize::MAX;
+    let mut fresh = std::mem::take(&mut sc.fresh);
     loop {
+        let version = sc.basis.version;
         if !factor(sc) {
             return false;
         }
         if moved >= REBASE {
-            basics(sc);
+            // The same bits as recomputing: the same basis, inverse and nonbasic values.
+            if !(fresh && version == sc.basis.version) {
+                basics(sc);
+            }
             moved = 0;
         }
+        fresh = false;
         if sc.repair && !violations(sc) {
             return true;
         }
