@@ -4,10 +4,10 @@
 //! strict, one thread) and with the frame's assembly (forward kinematics, the 80 paths with their
 //! wrapping and `−∂L/∂q`, actuator columns, external loads, RNEA). Needs
 //! `../shared/data/opensim/rajagopal2016/`; without it the benchmarks print a message and do
-//! nothing. Figures (README, "Rajagopal 2016"; 2026-12-17, quiet 2-core machine at load average
-//! 0.8–1.9): Σa² 25 µs per frame alone and 1.44 ms with the assembly; min/max strict 121 µs and
-//! 1.50 ms; assembly alone 1.34 ms (the wrapping muscles' central differences, mostly the
-//! gastrocnemii's tangency refinement).
+//! nothing. Figures (README, "Rajagopal 2016"; 2026-12-17 14:03 UTC, idle 2-core machine at load
+//! average 1.2–1.6): Σa² 14.6 µs per frame alone and 1.18 ms with the assembly; min/max strict
+//! 72.8 µs and 1.46 ms; assembly alone 1.34 ms (the wrapping muscles' central differences, mostly
+//! the gastrocnemii's tangency refinement).
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
