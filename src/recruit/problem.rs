@@ -263,6 +263,7 @@ impl RecruitProblem {
     }
 
     /// Checks a frame's shape, finiteness and pattern.
+    #[allow(clippy::eq_op)] // `v − v`: 0 for a finite v, NaN otherwise (the one-pass test)
     pub(crate) fn check_frame(&self, k: usize, f: &Frame) -> Result<()> {
         let (m, n) = (self.ncoord(), self.nunknown());
         check_frame_shape(k, f, m, n)?;
