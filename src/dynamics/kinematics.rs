@@ -2,7 +2,7 @@
 
 use super::Workspace;
 use crate::model::Model;
-use crate::spatial::{Motion, Vec3};
+use crate::spatial::{Motion, Transform, Vec3};
 
 /// Forward kinematics (Featherstone §3.3 without the force pass): fills the position stage
 /// (`joint`, `x_parent`, `x_ground`, `rotation`, `origin`, `column`), `velocity` and, with
@@ -24,28 +24,27 @@ pub(crate) fn kinematics_with_base(
     a0: Motion,
 ) {
     ws.velocity[0] = Motion::zero();
-    ws.acceleration[0] = a0;
     for (k, joint) in model.joints.iter().enumerate() {
         let i = k + 1;
         let p = joint.parent;
         joint.evaluate(q, u, &mut ws.joint[k]);
+        place_body(ws, i, p, ws.joint[k].child_from_parent);
         let js = &ws.joint[k];
-        ws.x_parent[i] = js.child_from_parent;
-        ws.x_ground[i] = js.child_from_parent.compose(&ws.x_ground[p]);
         let xg = &ws.x_ground[i];
-        ws.rotation[i] = xg.rotation.transpose();
-        ws.origin[i] = xg.translation;
-        let v = js.child_from_parent.apply_motion(&ws.velocity[p]) + js.velocity;
-        let mut a = js.child_from_parent.apply_motion(&ws.acceleration[p])
-            + js.bias
-            + v.cross_motion(&js.velocity);
         for (j, c) in joint.coordinates.clone().enumerate() {
-            a += js.subspace[j].scale(udot[c]);
             ws.column[c] = xg.inverse_apply_motion(&js.subspace[j]);
         }
-        ws.velocity[i] = v;
-        ws.acceleration[i] = a;
+        ws.velocity[i] = js.child_from_parent.apply_motion(&ws.velocity[p]) + js.velocity;
     }
+    accelerations_with_base(model, ws, udot, a0);
+}
+
+/// Body `i`'s pose from its joint's `ᶜʰⁱˡᵈX_parent` = `x` and its parent `p`'s pose.
+fn place_body(ws: &mut Workspace, i: usize, p: usize, x: Transform) {
+    ws.x_parent[i] = x;
+    ws.x_ground[i] = x.compose(&ws.x_ground[p]);
+    ws.rotation[i] = ws.x_ground[i].rotation.transpose();
+    ws.origin[i] = ws.x_ground[i].translation;
 }
 
 /// The acceleration stage of [`kinematics_with_base`] alone, over the joint states and
@@ -75,11 +74,7 @@ pub(crate) fn accelerations_with_base(model: &Model, ws: &mut Workspace, udot: &
 pub fn body_poses(model: &Model, ws: &mut Workspace, q: &[f64], bodies: &[usize]) {
     for &i in bodies {
         let joint = &model.joints[i - 1];
-        let x = joint.pose(q);
-        ws.x_parent[i] = x;
-        ws.x_ground[i] = x.compose(&ws.x_ground[joint.parent]);
-        ws.rotation[i] = ws.x_ground[i].rotation.transpose();
-        ws.origin[i] = ws.x_ground[i].translation;
+        place_body(ws, i, joint.parent, joint.pose(q));
     }
 }
 

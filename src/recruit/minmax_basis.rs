@@ -13,7 +13,7 @@
 //! solver still recomputes the basic values from the data and certifies every level from the
 //! data, so the inverse only has to be accurate, not exact.
 
-use super::super::short_vectors::{dot, max_abs, sub_scaled};
+use super::super::short_vectors::{add_scaled, dot, max_abs};
 
 /// Most columns replaced by updates; more are inverted from scratch.
 const MAX_CHANGED: usize = 2;
@@ -116,7 +116,7 @@ impl Basis {
                 continue;
             }
             let (target, pivot) = two_rows(&mut self.inv, m, r, i);
-            sub_scaled(target, f, pivot);
+            add_scaled(target, -f, pivot);
         }
         self.cols[i * m..(i + 1) * m].copy_from_slice(a);
         self.updates += 1;
@@ -189,9 +189,9 @@ pub(super) fn invert(m: usize, a: &mut [f64], inv: &mut [f64]) -> bool {
             let f = a[r * m + c];
             if f != 0.0 {
                 let (target, pivot) = two_rows(a, m, r, c);
-                sub_scaled(target, f, pivot);
+                add_scaled(target, -f, pivot);
                 let (target, pivot) = two_rows(inv, m, r, c);
-                sub_scaled(target, f, pivot);
+                add_scaled(target, -f, pivot);
             }
         }
     }

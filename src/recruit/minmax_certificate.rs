@@ -23,7 +23,7 @@ use super::short_vectors::{dot, max_abs};
 /// Multiplier above which an activity counts as determined (multipliers are normalised by
 /// `Σ z = 1`).
 pub(crate) const DETERMINED: f64 = 1e-7;
-/// Rows up to which [`balanced`] keeps the residuals in fixed arrays.
+/// Rows that [`balanced`] keeps in fixed arrays at a time.
 const SHORT: usize = 8;
 /// Relative tolerance of the certificate's primal and dual checks.
 const CERT_TOL: f64 = 1e-9;
@@ -157,17 +157,19 @@ pub(crate) fn certify_level(
 /// Primal check of the equilibrium `G a = τ`, recomputed from the data: every row's residual
 /// within `1e-10` of the row's largest term (or of `max |τ|`, or 1).
 pub(crate) fn balanced(d: &LexData, a: &[f64]) -> bool {
-    let (m, n) = (d.b.m, d.b.n);
+    let m = d.b.m;
     let tmax = d.b.tau_max();
-    if m <= SHORT {
-        // Column by column (`G` is stored by columns), each row's terms still in `k` order.
+    // Column by column (`G` is stored by columns) over groups of up to SHORT rows held in
+    // fixed arrays, each row's terms still summed in `k` order.
+    (0..m).step_by(SHORT).all(|e0| {
+        let rows = SHORT.min(m - e0);
         let (mut r, mut mag) = ([0.0; SHORT], [0.0_f64; SHORT]);
-        for e in 0..m {
-            r[e] = -d.b.tau[e];
-            mag[e] = d.b.tau[e].abs();
+        for e in 0..rows {
+            r[e] = -d.b.tau[e0 + e];
+            mag[e] = d.b.tau[e0 + e].abs();
         }
-        for (g, &ak) in d.b.g.chunks_exact(m.max(1)).zip(a) {
-            for ((re, me), ge) in r.iter_mut().zip(mag.iter_mut()).zip(g) {
+        for (g, &ak) in d.b.g.chunks_exact(m).zip(a) {
+            for ((re, me), ge) in r.iter_mut().zip(mag.iter_mut()).zip(&g[e0..e0 + rows]) {
                 let v = ge * ak;
                 *re += v;
                 // `me.max(|v|)` by a comparison (the same value, one instruction).
@@ -176,21 +178,8 @@ pub(crate) fn balanced(d: &LexData, a: &[f64]) -> bool {
                 }
             }
         }
-        return (0..m).all(|e| r[e].abs() <= 1e-10 * mag[e].max(tmax).max(1.0));
-    }
-    for e in 0..m {
-        let mut r = -d.b.tau[e];
-        let mut mag = d.b.tau[e].abs();
-        for k in 0..n {
-            let v = d.b.g[k * m + e] * a[k];
-            r += v;
-            mag = mag.max(v.abs());
-        }
-        if r.abs() > 1e-10 * mag.max(tmax).max(1.0) {
-            return false;
-        }
-    }
-    true
+        (0..rows).all(|e| r[e].abs() <= 1e-10 * mag[e].max(tmax).max(1.0))
+    })
 }
 
 /// Checks phase-1 multipliers `y` (one per equilibrium row) as a Farkas certificate that

@@ -43,7 +43,7 @@ use super::blocks::Block;
 use super::minmax_certificate::{LexData, certify_level, farkas};
 use super::minmax_simplex::{self, LexOutcome, SimplexScratch};
 use super::problem::{Frame, RecruitProblem};
-use super::short_vectors::{add_scaled, dot, sub_scaled};
+use super::short_vectors::{add_scaled, dot};
 use basis::Basis;
 #[cfg(test)]
 use basis::invert3;
@@ -502,11 +502,11 @@ fn basics(sc: &mut RevisedScratch) {
     sc.rhs.copy_from_slice(&sc.data.b.tau);
     for (k, g) in sc.data.b.g.chunks_exact(m.max(1)).enumerate() {
         if sc.pos[k] == NONE && sc.tied[k] == 0.0 && sc.x[k] != 0.0 {
-            sub_scaled(&mut sc.rhs, sc.x[k], g);
+            add_scaled(&mut sc.rhs, -sc.x[k], g);
         }
     }
     if sc.pos[n] == NONE && sc.x[n] != 0.0 {
-        sub_scaled(&mut sc.rhs, sc.x[n], &sc.h);
+        add_scaled(&mut sc.rhs, -sc.x[n], &sc.h);
     }
     for e in 0..m {
         let v = n + 1 + e;

@@ -14,7 +14,7 @@
 //! where the point is new), as every level optimum is.
 
 use super::super::minmax_certificate::balanced;
-use super::super::short_vectors::sub_scaled;
+use super::super::short_vectors::add_scaled;
 use super::RevisedScratch;
 use super::basis::invert;
 
@@ -126,7 +126,7 @@ pub(super) fn solve_unique(sc: &mut RevisedScratch) -> bool {
     sc.rhs.copy_from_slice(&sc.data.b.tau);
     for k in 0..n {
         if sc.fixed[k] && sc.x[k] != 0.0 {
-            sub_scaled(&mut sc.rhs, sc.x[k], sc.data.b.col(k));
+            add_scaled(&mut sc.rhs, -sc.x[k], sc.data.b.col(k));
         }
     }
     for j in 0..f {

@@ -25,7 +25,8 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     }
 }
 
-/// `y_i += s · x_i`; `y` and `x` of equal length.
+/// `y_i += s · x_i`; `y` and `x` of equal length. A subtraction `y − s·x` is
+/// `add_scaled(y, −s, x)`: `y + (−s)·x` is the same number, bit for bit (rounding is symmetric).
 #[inline(always)]
 pub(crate) fn add_scaled(y: &mut [f64], s: f64, x: &[f64]) {
     debug_assert_eq!(y.len(), x.len());
@@ -39,24 +40,6 @@ pub(crate) fn add_scaled(y: &mut [f64], s: f64, x: &[f64]) {
         7 => add_fixed::<7>(y, s, x),
         8 => add_fixed::<8>(y, s, x),
         _ => y.iter_mut().zip(x).for_each(|(a, b)| *a += s * b),
-    }
-}
-
-/// `y_i −= s · x_i`; `y` and `x` of equal length (not `add_scaled(y, −s, x)`: `y − s·x` and
-/// `y + (−s)·x` are the same bits, but callers read better with the sign they mean).
-#[inline(always)]
-pub(crate) fn sub_scaled(y: &mut [f64], s: f64, x: &[f64]) {
-    debug_assert_eq!(y.len(), x.len());
-    match y.len() {
-        1 => sub_fixed::<1>(y, s, x),
-        2 => sub_fixed::<2>(y, s, x),
-        3 => sub_fixed::<3>(y, s, x),
-        4 => sub_fixed::<4>(y, s, x),
-        5 => sub_fixed::<5>(y, s, x),
-        6 => sub_fixed::<6>(y, s, x),
-        7 => sub_fixed::<7>(y, s, x),
-        8 => sub_fixed::<8>(y, s, x),
-        _ => y.iter_mut().zip(x).for_each(|(a, b)| *a -= b * s),
     }
 }
 
@@ -93,14 +76,6 @@ fn add_fixed<const N: usize>(y: &mut [f64], s: f64, x: &[f64]) {
     }
 }
 
-#[inline(always)]
-fn sub_fixed<const N: usize>(y: &mut [f64], s: f64, x: &[f64]) {
-    let (y, x): (&mut [f64; N], &[f64; N]) = (y.try_into().unwrap(), x.try_into().unwrap());
-    for i in 0..N {
-        y[i] -= x[i] * s;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,9 +97,9 @@ mod tests {
             y2.iter_mut().zip(&a).for_each(|(p, q)| *p += s * q);
             assert_eq!(y1, y2, "add_scaled, length {len}");
             let (mut y1, mut y2) = (b.clone(), b.clone());
-            sub_scaled(&mut y1, s, &a);
+            add_scaled(&mut y1, -s, &a);
             y2.iter_mut().zip(&a).for_each(|(p, q)| *p -= q * s);
-            assert_eq!(y1, y2, "sub_scaled, length {len}");
+            assert_eq!(y1, y2, "subtraction by add_scaled, length {len}");
         }
         let xs = [0.5, f64::NAN, -3.0, 2.0, -0.0];
         let want = xs.iter().fold(1.0_f64, |a, v| a.max(v.abs()));

@@ -245,14 +245,7 @@ impl VirtualMuscle {
     /// [`LengthParts`] with the memo's copy when `l` is the memo's.
     #[inline]
     fn length_parts_memo(&self, l: f64, memo: &mut EvaluationMemo) -> LengthParts {
-        match memo.length {
-            Some((key, parts)) if key == l.to_bits() => parts,
-            _ => {
-                let parts = self.length_parts(l);
-                memo.length = Some((l.to_bits(), parts));
-                parts
-            }
-        }
+        memoized(&mut memo.length, l.to_bits(), || self.length_parts(l))
     }
 
     /// [`LengthTerms`] from the length parts and the activations.
@@ -280,14 +273,7 @@ impl VirtualMuscle {
             lay.sag.map_or(1.0, |i| y[i]).to_bits(),
             lay.yield_.map_or(1.0, |i| y[i]).to_bits(),
         ];
-        match memo.af[k] {
-            Some((k0, af)) if k0 == key => af,
-            _ => {
-                let af = self.pool_af(k, y, l);
-                memo.af[k] = Some((key, af));
-                af
-            }
-        }
+        memoized(&mut memo.af[k], key, || self.pool_af(k, y, l))
     }
 
     /// Fibre force `Σ w Af FL FV(V) + PE1(L, V) + PE2(L)` and its slope in V, from the
@@ -392,17 +378,9 @@ impl VirtualMuscle {
             }
             None => {
                 let f_t = match memo {
-                    Some(memo) => {
-                        let key = [l_mt.to_bits(), l.to_bits()];
-                        match memo.tendon {
-                            Some((k0, f)) if k0 == key => f,
-                            _ => {
-                                let f = self.series.force(l_t);
-                                memo.tendon = Some((key, f));
-                                f
-                            }
-                        }
-                    }
+                    Some(memo) => memoized(&mut memo.tendon, [l_mt.to_bits(), l.to_bits()], || {
+                        self.series.force(l_t)
+                    }),
                     None => self.series.force(l_t),
                 };
                 let target = f_t / cos;
@@ -737,6 +715,24 @@ pub struct RigidInverse {
     /// The MTU is slack (no longer than its tendon): it transmits no force whatever its
     /// activation, and `activation` is 0.
     pub slack: bool,
+}
+
+/// The value kept in `slot` when it was computed from `key`, else `compute()`, kept with
+/// `key` (the keys are input bits, so a kept value is the one a fresh computation gives).
+#[inline]
+fn memoized<K: PartialEq + Copy, V: Copy>(
+    slot: &mut Option<(K, V)>,
+    key: K,
+    compute: impl FnOnce() -> V,
+) -> V {
+    match *slot {
+        Some((k, v)) if k == key => v,
+        _ => {
+            let v = compute();
+            *slot = Some((key, v));
+            v
+        }
+    }
 }
 
 /// What depends on the fibre length alone ([`VirtualMuscle::length_parts`]).
